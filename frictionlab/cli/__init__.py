@@ -1,0 +1,56 @@
+"""The `frictionlab` command: thin commands over the library, one module each.
+
+Every `UserError` (bad file, bad value, unknown key, unreadable result) becomes one line per
+problem on stderr and exit status 2; a diverged run is a result, not an error.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+
+import typer
+
+from frictionlab.errors import UserError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Friction compensation when only the position is measured: run, inspect "
+                       "and compare the Mitsunaga & Matsuo 2008 compensator and its estimators.")
+
+
+def user_errors(command):
+    """Turn a UserError raised by `command` into its message on stderr and exit status 2."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except UserError as err:
+            for line in str(err).splitlines():
+                typer.echo(f"error: {line}", err=True)
+            raise typer.Exit(err.exit_code) from None
+        except KeyboardInterrupt:
+            typer.echo("interrupted; no results file written", err=True)
+            raise typer.Exit(130) from None
+
+    return wrapper
+
+
+def err(message: str) -> None:
+    typer.echo(message, err=True)
+
+
+def register() -> None:
+    from frictionlab.cli import listing, run, show, validate
+
+    for module in (run, validate, show, listing):
+        module.register(app)
+
+
+def main() -> None:
+    register()
+    app(prog_name="frictionlab")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

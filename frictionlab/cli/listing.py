@@ -1,0 +1,39 @@
+"""`frictionlab list`: every registry entry, what it is, and its parameters."""
+
+from __future__ import annotations
+
+import typer
+from pydantic import BaseModel
+
+from frictionlab.cli import user_errors
+
+
+def parameters(model: type[BaseModel], prefix: str = "") -> list[tuple[str, object, str]]:
+    """(dotted name, default, description with unit) of every field but `kind`, nested flattened."""
+    rows = []
+    for name, field in model.model_fields.items():
+        if name == "kind":
+            continue
+        sub = field.annotation
+        if isinstance(sub, type) and issubclass(sub, BaseModel):
+            rows += parameters(sub, f"{prefix}{name}.")
+        else:
+            rows.append((prefix + name, field.get_default(call_default_factory=True),
+                         field.description or ""))
+    return rows
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("list")
+    @user_errors
+    def list_():
+        """List the registered references, estimators, controllers and integrators."""
+        import frictionlab.scenario  # noqa: F401  (fills the registries)
+        from frictionlab.registry import ALL
+
+        for what, registry in ALL.items():
+            typer.echo(f"{what}s:")
+            for kind, cls in sorted(registry.items()):
+                typer.echo(f"  {kind:<20} {cls.summary}")
+                for name, default, description in parameters(cls):
+                    typer.echo(f"      {name:<22} = {default!s:<14} {description}")

@@ -1,0 +1,60 @@
+"""`frictionlab run`: simulate one scenario, print its metrics, save its results file."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from frictionlab.cli import err, user_errors
+
+SET_HELP = "Override a scenario value before validation: dotted.path=value (repeatable)."
+
+
+def format_metrics(run) -> str:
+    """The terminal table of one run."""
+    from frictionlab.metrics import UNITS
+
+    head = f"status: {run.status}"
+    if run.diverged:
+        head += f" at t = {run.diverged_at:g} s"
+    lines = [head + f"  ({run.samples} samples, {run.wall_time:.3f} s wall)"]
+    for key, value in run.metrics.items():
+        lines.append(f"  {key:<20} {value:>12.6g} {UNITS.get(key, '')}")
+    return "\n".join(lines)
+
+
+def register(app: typer.Typer) -> None:
+    @app.command()
+    @user_errors
+    def run(
+        scenario: Path = typer.Argument(..., help="Scenario YAML file."),
+        set_: Optional[list[str]] = typer.Option(None, "--set", help=SET_HELP),
+        out: Optional[Path] = typer.Option(None, "--out", help="Results file (default: runs/<name>-<time>.h5)."),
+        force: bool = typer.Option(False, "--force", help="Overwrite an existing results file."),
+        as_json: bool = typer.Option(False, "--json", help="Print one JSON object and nothing else."),
+        quiet: bool = typer.Option(False, "--quiet", help="Print nothing but errors."),
+        fail_on_divergence: bool = typer.Option(False, "--fail-on-divergence",
+                                                help="Exit 3 when the run diverges."),
+    ):
+        """Simulate SCENARIO, print its metrics and save one HDF5 results file."""
+        from frictionlab.config import load_scenario
+        from frictionlab.results import check_writable, default_path, save_run
+        from frictionlab.simulate import simulate
+
+        sc = load_scenario(scenario, set_ or [])
+        path = out if out is not None else default_path(sc.name)
+        check_writable(path, force)
+        notify = None if quiet else err
+        result = simulate(sc, notify=notify)
+        save_run(result, path, force=force)
+        if as_json:
+            typer.echo(json.dumps(result.summary()))
+        elif not quiet:
+            typer.echo(f"{sc.name}: {sc.description}".rstrip(": "))
+            typer.echo(format_metrics(result))
+            typer.echo(f"saved {path}")
+        if result.diverged and fail_on_divergence:
+            raise typer.Exit(3)

@@ -1,0 +1,84 @@
+"""Base classes of the pluggable blocks and the contracts of their compiled functions.
+
+Each block is a pydantic model (its scenario section, validated at the edge) whose module also holds
+the block's compiled functions. The kernel generator imports those functions by name from
+`kernel_module` (default: the module that defines the class), so the loop calls them directly and
+numba can inline them. The contracts, all in SI units, with `p` the block's float64 parameter vector
+and `s` its float64 state vector (mutated in place):
+
+- reference:  ``evaluate(p, t) -> (y_d, y_d', y_d'')``
+- estimator:  ``init(p, s, y_m0)`` once, before the first sample;
+              ``update(p, s, y_m, v, Ts, out) -> v̂``: the estimate at t_k from the state at t_k, then
+              the state advanced to t_k + Ts; `out` receives `internals` at t_k. `v` is the plant's
+              true velocity, for oracles only.
+- controller: ``update(p, s, t, y_d, y_d', y_d'', y_m, v̂, Ts, out) -> u``: the force at t_k, then the
+              state advanced; `out` receives `signals` at t_k, `out[0]` being F̂.
+- integrator: ``advance(p_plant, y, v, z, u, h, n) -> (y, v, z)``: n steps of length h / n.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+if TYPE_CHECKING:
+    from frictionlab.scenario import Scenario
+
+
+class Component(BaseModel):
+    """A scenario section that selects and parametrises one compiled block."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kind_key: ClassVar[str]
+    summary: ClassVar[str] = ""
+    kernel_module: ClassVar[str | None] = None
+
+    @classmethod
+    def module_name(cls) -> str:
+        return cls.kernel_module or cls.__module__
+
+    def parameters(self, scenario: "Scenario") -> np.ndarray:
+        """The float64 parameter vector the compiled functions read."""
+        return np.zeros(1)
+
+
+class Signal:
+    """A recorded channel: name, units, description, width (columns per sample)."""
+
+    def __init__(self, name: str, units: str, description: str, width: int = 1):
+        self.name, self.units, self.description, self.width = name, units, description, width
+
+
+class Reference(Component):
+    """A desired trajectory y_d(t) with analytic first and second derivatives."""
+
+
+class Estimator(Component):
+    """A causal velocity estimator run at the sample time."""
+
+    def internals(self) -> tuple[Signal, ...]:
+        """Channels recorded under /signals/estimator/."""
+        return ()
+
+    def initial_state(self, scenario: "Scenario") -> np.ndarray:
+        return np.zeros(1)
+
+
+class Controller(Component):
+    """A sampled control law: u_k from the measurement, the velocity estimate and the reference."""
+
+    def signals(self) -> tuple[Signal, ...]:
+        """Channels recorded under /signals/; the first is always friction_estimate (F̂)."""
+        raise NotImplementedError
+
+    def initial_state(self, scenario: "Scenario") -> np.ndarray:
+        return np.zeros(1)
+
+
+class Integrator(Component):
+    """A fixed-step ODE method for the plant over one held-input sample."""
+
+    order: ClassVar[int]

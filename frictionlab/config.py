@@ -1,0 +1,175 @@
+"""YAML scenarios in and out: loading with line numbers, `--set` overrides, one-line errors.
+
+Errors read `FILE:LINE: dotted.path: what was expected (got …)`; an error in an override reads
+`--set path=value: …`. Every one is a `UserError`, which the CLI prints and exits 2 on.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any, Iterable
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from frictionlab.errors import UserError
+from frictionlab.scenario import KindOf, Scenario
+
+Loc = tuple
+
+
+def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
+    """Map each key path of the composed YAML to its 1-based line; reject duplicate keys."""
+    out[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        seen = set()
+        for key_node, value_node in node.value:
+            key = key_node.value
+            if key in seen:
+                raise UserError(f"{where}:{key_node.start_mark.line + 1}: "
+                                f"{'.'.join(map(str, path + (key,)))}: duplicate key")
+            seen.add(key)
+            _lines(value_node, path + (key,), out, where)
+            out[path + (key,)] = key_node.start_mark.line + 1
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _lines(item, path + (i,), out, where)
+
+
+def parse_yaml(text: str, where: str) -> tuple[dict, dict[Loc, int]]:
+    """The mapping in `text` and the line of each key path in it."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise UserError(f"{where}{line}: not valid YAML: {problem}") from None
+    if data is None:
+        data, node = {}, None
+    if not isinstance(data, dict):
+        raise UserError(f"{where}:1: expected a mapping of sections (plant, controller, …), "
+                        f"got {type(data).__name__}")
+    lines: dict[Loc, int] = {}
+    if node is not None:
+        _lines(node, (), lines, where)
+    return data, lines
+
+
+def apply_override(data: dict, assignment: str) -> Loc:
+    """Apply one `dotted.path=value` (value read as YAML) to `data`; return the path."""
+    if "=" not in assignment:
+        raise UserError(f"--set {assignment}: expected dotted.path=value")
+    dotted, _, text = assignment.partition("=")
+    keys = tuple(dotted.strip().split("."))
+    if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", k) for k in keys):
+        raise UserError(f"--set {assignment}: {dotted!r} is not a dotted path of keys")
+    try:
+        value = yaml.safe_load(text) if text.strip() else None
+    except yaml.YAMLError:
+        raise UserError(f"--set {assignment}: the value is not a YAML scalar or list") from None
+    node = data
+    for i, key in enumerate(keys[:-1]):
+        child = node.setdefault(key, {})
+        if not isinstance(child, dict):
+            raise UserError(f"--set {assignment}: {'.'.join(keys[:i + 1])} is not a section")
+        node = child
+    node[keys[-1]] = value
+    return keys
+
+
+def _model_at(loc: Loc, data: Any) -> type[BaseModel] | None:
+    """The pydantic model that validates the mapping at `loc` (to list its keys)."""
+    model: type[BaseModel] | None = Scenario
+    for key in loc:
+        field = model.model_fields.get(key) if model else None
+        if field is None:
+            return None
+        data = data.get(key, {}) if isinstance(data, dict) else {}
+        kind_of = next((m for m in field.metadata if isinstance(m, KindOf)), None)
+        if kind_of is not None:
+            model = kind_of.model_for(data)
+        elif isinstance(field.annotation, type) and issubclass(field.annotation, BaseModel):
+            model = field.annotation
+        else:
+            return None
+    return model
+
+
+def _describe(err: dict, data: dict) -> tuple[Loc, str]:
+    """A readable (loc, message) for one pydantic error."""
+    loc, kind, ctx, got = tuple(err["loc"]), err["type"], err.get("ctx", {}), err.get("input")
+    bounds = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
+    if kind in bounds:
+        limit = next(iter(ctx.values()))
+        return loc, f"must be {bounds[kind]} {limit:g} (got {got!r})"
+    if kind == "extra_forbidden":
+        model = _model_at(loc[:-1], data)
+        known = f" (expected one of: {', '.join(model.model_fields)})" if model else ""
+        return loc, f"unknown key{known}"
+    if kind == "missing":
+        return loc, "required"
+    if kind.startswith(("float_", "int_", "bool_", "string_type", "list_type", "dict_type", "model_")):
+        expected = {"float": "a number", "int": "a whole number", "bool": "true or false",
+                    "string": "text", "list": "a list", "dict": "a mapping",
+                    "model": "a mapping"}[kind.split("_")[0]]
+        return loc, f"expected {expected} (got {got!r})"
+    if kind == "string_pattern_mismatch":
+        return loc, f"must match {ctx.get('pattern')} (got {got!r})"
+    if kind == "too_short":
+        return loc, f"needs at least {ctx.get('min_length')} item(s) (got {got!r})"
+    message = err["msg"].removeprefix("Value error, ")
+    # "key: text" from a model validator names the field it is about
+    match = re.match(r"^([A-Za-z_][A-Za-z0-9_.]*): (.*)$", message)
+    if match:
+        return loc + tuple(match.group(1).split(".")), match.group(2)
+    return loc, message
+
+
+def validate(data: dict, where: str, lines: dict[Loc, int] | None = None,
+             overrides: dict[Loc, str] | None = None) -> Scenario:
+    """Validate plain scenario data; errors become one line each, naming file, line and path."""
+    lines, overrides = lines or {}, overrides or {}
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        messages = []
+        for err in exc.errors():
+            loc, message = _describe(err, data)
+            dotted = ".".join(map(str, loc)) or "(top level)"
+            source = next((f"--set {text}" for path, text in overrides.items()
+                           if loc[:len(path)] == path), None)
+            if source is None:
+                line = next((lines[loc[:i]] for i in range(len(loc), -1, -1) if loc[:i] in lines), None)
+                source = f"{where}:{line}" if line else where
+            messages.append(f"{source}: {dotted}: {message}")
+        raise UserError("\n".join(messages)) from None
+
+
+def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
+    """Read, override and validate a scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserError(f"{path}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise UserError(f"{path}: cannot read scenario file ({err.__class__.__name__}: {err})") from None
+    data, lines = parse_yaml(text, str(path))
+    applied = {}
+    for assignment in overrides:
+        applied[apply_override(data, assignment)] = assignment
+    return validate(data, str(path), lines, applied)
+
+
+def scenario_text(scenario: Scenario) -> str:
+    """The resolved scenario as YAML (every default filled in): what results files store."""
+    return yaml.safe_dump(scenario.to_dict(), sort_keys=False, allow_unicode=True,
+                          default_flow_style=None, width=100)
+
+
+def scenario_from_text(text: str, where: str = "<scenario>") -> Scenario:
+    data, lines = parse_yaml(text, where)
+    return validate(data, where, lines)

@@ -1,0 +1,22 @@
+"""Explicit (forward) Euler: x ← x + h f(x, u). Order 1."""
+
+from numba import njit
+
+from frictionlab.component import Integrator
+from frictionlab.plant import derivatives
+from frictionlab.registry import INTEGRATORS
+
+
+@INTEGRATORS.register("euler")
+class Euler(Integrator):
+    summary = "explicit Euler, order 1"
+    order = 1
+
+
+@njit(cache=True)
+def advance(p, y, v, z, u, h, n):
+    dt = h / n
+    for _ in range(n):
+        dy, dv, dz = derivatives(p, y, v, z, u)
+        y, v, z = y + dt * dy, v + dt * dv, z + dt * dz
+    return y, v, z

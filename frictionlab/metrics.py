@@ -1,0 +1,30 @@
+"""Run metrics (simulation.md, "Metrics"), formed from the kernel's accumulators over every sample.
+
+Tracking metrics use the true position y, not the measurement; e_true = y_d − y.
+"""
+
+import math
+
+import numpy as np
+
+from frictionlab import kernel
+
+UNITS = {
+    "rms_error": "m", "max_error": "m", "rms_error_steady": "m", "rms_velocity_error": "m/s",
+    "rms_friction_error": "N", "rms_control": "N", "control_variation": "N/s", "final_position": "m",
+}
+
+
+def from_accumulators(acc: np.ndarray, n: int, ts: float, x: np.ndarray) -> dict[str, float]:
+    """simulation.md's metrics from the kernel's accumulators over the n simulated samples."""
+    a = dict(zip(kernel.ACCUMULATORS, acc))
+    return {
+        "rms_error": math.sqrt(a["sum_e2"] / n),
+        "max_error": float(a["max_abs_e"]),
+        "rms_error_steady": math.sqrt(a["sum_e2_steady"] / a["n_steady"]) if a["n_steady"] else math.nan,
+        "rms_velocity_error": math.sqrt(a["sum_dv2"] / n),
+        "rms_friction_error": math.sqrt(a["sum_df2"] / n),
+        "rms_control": math.sqrt(a["sum_u2"] / n),
+        "control_variation": float(a["sum_abs_du"] / (n * ts)),
+        "final_position": float(x[0]),
+    }

@@ -1,0 +1,237 @@
+"""Results files (shared/spec/results.md): one HDF5 file per run, written atomically, read back.
+
+The file is written to a temporary name in the target folder (it carries the writer's PID) and
+renamed when complete, so a killed run never leaves a half file under the final name; temporaries
+of writers that no longer run are removed by the next write in that folder.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import platform
+import re
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from frictionlab.component import Signal
+from frictionlab.errors import UserError
+
+FORMAT, FORMAT_VERSION = "frictionlab-run", 1
+PART = re.compile(r"^\.(?P<final>.+)\.(?P<pid>\d+)\.part$")
+
+
+def versions() -> dict[str, str]:
+    """The versions that made a result."""
+    import h5py
+    import numba
+    import pydantic
+    import scipy
+
+    import frictionlab
+
+    return {"frictionlab": frictionlab.__version__, "python": platform.python_version(),
+            "numpy": np.__version__, "numba": numba.__version__, "scipy": scipy.__version__,
+            "h5py": h5py.__version__, "hdf5": h5py.version.hdf5_version,
+            "pydantic": pydantic.__version__}
+
+
+@dataclass
+class Run:
+    """A simulated run: its scenario, status, metrics and thinned signals (name → array)."""
+
+    scenario_text: str
+    status: str = "running"
+    diverged_at: float = math.nan
+    samples: int = 0
+    wall_time: float = math.nan
+    metrics: dict[str, float] = field(default_factory=dict)
+    signals: dict[str, np.ndarray] = field(default_factory=dict)
+    meta: dict[str, tuple[str, str]] = field(default_factory=dict)
+    attrs: dict = field(default_factory=dict)
+    path: Path | None = None
+    rows: int = 0
+    _record: np.ndarray | None = None
+    _columns: dict[str, slice] = field(default_factory=dict)
+
+    @classmethod
+    def start(cls, scenario, signals: tuple[Signal, ...], record: np.ndarray) -> "Run":
+        """A run whose signals are views into the kernel's record matrix (filled as it runs)."""
+        from frictionlab.config import scenario_text
+
+        run = cls(scenario_text(scenario), _record=record)
+        run._scenario = scenario
+        col = 0
+        for s in signals:
+            run._columns[s.name] = slice(col, col + s.width) if s.name == "weights" or s.width != 1 \
+                else col
+            run.meta[s.name] = (s.units, s.description)
+            col += s.width
+        run._view(record.shape[0])
+        return run
+
+    def _view(self, rows: int) -> None:
+        self.signals = {name: self._record[:rows, c] for name, c in self._columns.items()}
+
+    def finish(self, status: str, samples: int, diverged_at: float, metrics: dict, wall_time: float):
+        self.status, self.samples, self.diverged_at = status, samples, diverged_at
+        self.metrics, self.wall_time = metrics, wall_time
+        self._view(self.rows)
+
+    @property
+    def scenario(self):
+        """The scenario that made this run (validated on first use)."""
+        if getattr(self, "_scenario", None) is None:
+            from frictionlab.config import scenario_from_text
+
+            self._scenario = scenario_from_text(self.scenario_text, f"{self.path or 'run'}:scenario")
+        return self._scenario
+
+    @property
+    def diverged(self) -> bool:
+        return self.status == "diverged"
+
+    def summary(self) -> dict:
+        """Status, divergence time, metrics and path: what `--json` prints."""
+        clean = lambda x: None if isinstance(x, float) and math.isnan(x) else x  # noqa: E731
+        return {"status": self.status, "diverged_at": clean(self.diverged_at),
+                "samples": self.samples, "metrics": {k: clean(v) for k, v in self.metrics.items()},
+                "output": str(self.path) if self.path else None}
+
+
+def default_path(name: str, folder: str | Path = "runs") -> Path:
+    """runs/<name>-<YYYYMMDD-HHMMSS>.h5, with -2, -3 … when that name is taken."""
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = Path(folder) / f"{name}-{stamp}"
+    path, i = base.with_suffix(".h5"), 1
+    while path.exists():
+        i += 1
+        path = Path(f"{base}-{i}.h5")
+    return path
+
+
+def check_writable(path: Path, force: bool) -> None:
+    """Fail before simulating if the result could not be saved under `path`."""
+    if path.exists() and not force:
+        raise UserError(f"{path}: exists; pass --force to overwrite it")
+    if path.exists() and path.is_dir():
+        raise UserError(f"{path}: is a directory")
+
+
+def _remove_stale_parts(folder: Path) -> None:
+    for part in folder.glob(".*.part"):
+        m = PART.match(part.name)
+        if m is None:
+            continue
+        try:
+            os.kill(int(m["pid"]), 0)
+        except ProcessLookupError:
+            part.unlink(missing_ok=True)
+        except PermissionError:
+            pass
+
+
+def save_run(run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip") -> Path:
+    """Write `run` to `path` atomically; an existing file is replaced only with `force`."""
+    import h5py
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    check_writable(path, force)
+    _remove_stale_parts(path.parent)
+    tmp = path.parent / f".{path.name}.{os.getpid()}.part"
+    try:
+        with h5py.File(tmp, "w") as f:
+            _write(f, run, compression)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        if force:
+            os.replace(tmp, path)
+        else:
+            try:
+                os.link(tmp, path)  # atomic, and fails rather than overwrite
+            except FileExistsError:
+                raise UserError(f"{path}: exists; pass --force to overwrite it") from None
+            except OSError:
+                os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    run.path = path
+    return path
+
+
+def _write(f, run: Run, compression: str | None) -> None:
+    text = run.scenario_text
+    f.attrs.update({
+        "format": FORMAT, "format_version": FORMAT_VERSION,
+        "frictionlab_version": versions()["frictionlab"],
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "scenario": text, "scenario_sha256": hashlib.sha256(text.encode()).hexdigest(),
+        "status": run.status, "diverged_at": float(run.diverged_at), "samples": int(run.samples),
+        "wall_time": float(run.wall_time), "versions": json.dumps(versions()),
+    })
+    opts = {"compression": compression, "shuffle": True} if compression else {}
+    time = f.create_dataset("time", data=run.signals["time"], **opts)
+    time.attrs.update({"units": "s", "description": run.meta["time"][1]})
+    time.make_scale("time")
+    group = f.create_group("signals")
+    for name, values in run.signals.items():
+        if name == "time":
+            continue
+        data = np.ascontiguousarray(values)
+        ds = group.create_dataset(name, data=data, **(opts if data.size else {}))
+        ds.attrs.update({"units": run.meta[name][0], "description": run.meta[name][1]})
+        ds.dims[0].attach_scale(time)
+    metrics = f.create_group("metrics")
+    metrics.attrs.update({k: np.float64(v) for k, v in run.metrics.items()})
+
+
+def _ordered(metrics: dict[str, float]) -> dict[str, float]:
+    """Metrics in the order of simulation.md (HDF5 lists attributes alphabetically)."""
+    from frictionlab.metrics import UNITS
+
+    rank = {k: i for i, k in enumerate(UNITS)}
+    return dict(sorted(metrics.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))
+
+
+def load_run(path: str | Path) -> Run:
+    """Read a results file: scenario text, status, metrics, signals (name → array)."""
+    import h5py
+
+    path = Path(path)
+    if not path.exists():
+        raise UserError(f"{path}: no such results file")
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("format") != FORMAT:
+                raise UserError(f"{path}: not a frictionlab results file (no format = {FORMAT!r})")
+            version = int(f.attrs["format_version"])
+            if version > FORMAT_VERSION:
+                raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
+                                f"reads ({FORMAT_VERSION}); upgrade frictionlab")
+            run = Run(scenario_text=str(f.attrs["scenario"]), status=str(f.attrs["status"]),
+                      diverged_at=float(f.attrs["diverged_at"]), samples=int(f.attrs["samples"]),
+                      wall_time=float(f.attrs["wall_time"]), path=path,
+                      metrics=_ordered({k: float(v) for k, v in f["metrics"].attrs.items()}),
+                      attrs={k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()})
+            run.signals["time"] = f["time"][()]
+            run.meta["time"] = ("s", str(f["time"].attrs.get("description", "")))
+
+            def collect(name, obj):
+                if isinstance(obj, h5py.Dataset):
+                    run.signals[name] = obj[()]
+                    run.meta[name] = (str(obj.attrs.get("units", "")), str(obj.attrs.get("description", "")))
+
+            f["signals"].visititems(collect)
+            run.rows = len(run.signals["time"])
+    except UserError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError) as err:
+        raise UserError(f"{path}: unreadable results file ({err.__class__.__name__}: {err})") from None
+    return run

@@ -1,0 +1,146 @@
+"""The scenario: every input of a run, as pydantic models (shared/spec/scenario.md).
+
+Unknown keys are errors; every number has its unit and bounds. The `reference`, `controller` and
+`estimator` sections are chosen by `kind` from their registries, so a newly registered block is a
+valid section with no edit here.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, field_validator, model_validator
+
+from frictionlab import controllers, estimators, integrators, references  # noqa: F401  (registries)
+from frictionlab.component import Component
+from frictionlab.errors import UserError
+from frictionlab.registry import CONTROLLERS, ESTIMATORS, INTEGRATORS, REFERENCES, Registry
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class KindOf:
+    """Marks a field whose model is chosen from `registry` by the section's `kind` key."""
+
+    def __init__(self, registry: Registry, default: str):
+        self.registry, self.default = registry, default
+
+    def model_for(self, data: Any) -> type[Component] | None:
+        kind = data.get("kind", self.default) if isinstance(data, dict) else self.default
+        kind = "true" if kind is True else kind
+        return self.registry.get(kind) if kind in self.registry else None
+
+
+def by_kind(registry: Registry, default: str):
+    """A field type whose model is picked from `registry` by the section's `kind` key."""
+
+    def validate(value: Any) -> Component:
+        if isinstance(value, Component):
+            return value
+        if not isinstance(value, dict):
+            raise ValueError(f"expected a mapping with a 'kind' key (got {value!r})")
+        kind = value.get("kind", default)
+        if kind is True:  # YAML reads an unquoted `true` as a boolean; the only key it can mean
+            kind = "true"
+            value = {**value, "kind": kind}
+        try:
+            model = registry.get(kind)
+        except UserError as err:
+            raise ValueError(f"kind: {err}") from None
+        return model.model_validate(value)
+
+    return Annotated[Any, PlainValidator(validate), KindOf(registry, default)]
+
+
+class Friction(Section):
+    """LuGre parameters of the contact (Canudas de Wit et al. 1995)."""
+
+    sigma0: float = Field(5.0, gt=0, description="bristle stiffness σ0 [N/m]")
+    sigma1: float = Field(4.47213595499958, gt=0, description="bristle damping σ1 [N s/m]")
+    sigma2: float = Field(0.01, ge=0, description="viscous coefficient σ2 [N s/m]")
+    fc: float = Field(1.0, gt=0, description="Coulomb level fc [N]")
+    fs: float = Field(1.5, gt=0, description="stiction level fs [N]")
+    vs: float = Field(0.1, gt=0, description="Stribeck velocity vs [m/s]")
+
+    @model_validator(mode="after")
+    def _stiction_above_coulomb(self):
+        if self.fs < self.fc:
+            raise ValueError(f"fs: must be >= fc = {self.fc} (got {self.fs})")
+        return self
+
+
+class PlantInitial(Section):
+    position: float = Field(0.0, description="y(0) [m]")
+    velocity: float = Field(0.2, description="y'(0) [m/s]")
+    bristle: float = Field(1.0, description="z(0) [m]")
+
+
+class Plant(Section):
+    """A mass on a LuGre contact (paper eq. 12)."""
+
+    mass: float = Field(10.0, gt=0, description="M [kg]")
+    friction: Friction = Friction()
+    initial: PlantInitial = PlantInitial()
+
+
+class Noise(Section):
+    std: float = Field(0.0, ge=0, description="measured-position noise standard deviation [m]")
+    seed: int = Field(1, ge=0, description="seed of numpy's PCG64 generator")
+
+
+class Simulation(Section):
+    duration: float = Field(300.0, gt=0, description="horizon [s]")
+    sample_time: float = Field(0.001, gt=0, description="controller sample time Ts [s]")
+    integrator: str = Field("rk4", description="plant integrator (registry key)")
+    substeps: int = Field(1, ge=1, description="plant steps per sample")
+    divergence_limit: float = Field(1.0e6, gt=0, description="|y| beyond this stops the run [m]")
+
+    @field_validator("integrator")
+    @classmethod
+    def _registered(cls, key):
+        if key not in INTEGRATORS:
+            raise ValueError(INTEGRATORS.unknown_message(key))
+        return key
+
+    @model_validator(mode="after")
+    def _at_least_one_sample(self):
+        if round(self.duration / self.sample_time) < 1:
+            raise ValueError(f"duration: must be at least one sample_time ({self.sample_time} s)")
+        return self
+
+    @property
+    def samples(self) -> int:
+        """N = round(duration / Ts)."""
+        return int(round(self.duration / self.sample_time))
+
+
+class Output(Section):
+    every: int = Field(10, ge=1, description="keep every n-th sample in the results file")
+
+
+class Metrics(Section):
+    steady_after: float = Field(100.0, ge=0, description="start of the rms_error_steady window [s]")
+
+
+class Scenario(Section):
+    """A whole run: plant, reference, controller, estimator, noise, simulation, output, metrics."""
+
+    name: str = Field("scenario", pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
+                      description="names the output file")
+    description: str = ""
+    plant: Plant = Plant()
+    reference: by_kind(REFERENCES, "sine") = Field(default_factory=lambda: REFERENCES.get("sine")())
+    controller: by_kind(CONTROLLERS, "adaptive-lugre") = Field(
+        default_factory=lambda: CONTROLLERS.get("adaptive-lugre")())
+    estimator: by_kind(ESTIMATORS, "adaptive") = Field(
+        default_factory=lambda: ESTIMATORS.get("adaptive")())
+    noise: Noise = Noise()
+    simulation: Simulation = Simulation()
+    output: Output = Output()
+    metrics: Metrics = Metrics()
+
+    def to_dict(self) -> dict:
+        """The resolved scenario as plain data (every default filled in)."""
+        return self.model_dump(mode="json")
