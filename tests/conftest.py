@@ -1,0 +1,28 @@
+"""Test set-up: a fresh kernel cache per test session, and scenario builders."""
+
+import os
+import tempfile
+from pathlib import Path
+
+# Before numba is imported: compiled kernels of this session go to a fresh folder, so a stale
+# cache can never hide a change (and CI starts cold, as a new user does).
+_CACHE = tempfile.mkdtemp(prefix="frictionlab-test-cache-")
+os.environ.setdefault("FRICTIONLAB_CACHE_DIR", _CACHE)
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(_CACHE, "numba"))
+
+import pytest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+
+
+def scenario(preset: str = "paper", *overrides: str):
+    """A preset with `dotted.path=value` overrides, validated."""
+    from frictionlab.config import load_scenario
+
+    return load_scenario(CONFIGS / f"{preset}.yaml", list(overrides))
+
+
+@pytest.fixture
+def make_scenario():
+    return scenario
