@@ -1,0 +1,177 @@
+"""The command line: every bad input is one line on stderr and exit 2; results are never lost."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from frictionlab.cli import register
+from frictionlab.registry import ALL
+from tests.conftest import CONFIGS
+
+app = register()
+runner = CliRunner()
+PAPER = str(CONFIGS / "paper.yaml")
+SHORT = ["--set", "simulation.duration=2"]
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def one_error_line(result) -> str:
+    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
+    assert "Traceback" not in result.stderr + result.stdout
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+@pytest.fixture
+def bad_file(tmp_path):
+    def write(text: str, name="bad.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return write
+
+
+def test_run_json_prints_one_object_and_saves(tmp_path):
+    out = tmp_path / "r.h5"
+    result = invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--json", "--out", out)
+    assert result.exit_code == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert set(summary) >= {"status", "diverged_at", "metrics", "output"}
+    assert summary["status"] == "ok" and summary["diverged_at"] is None
+    assert summary["output"] == str(out) and out.exists()
+
+
+def test_diverged_run_is_a_result(tmp_path):
+    out = tmp_path / "d.h5"
+    result = invoke("run", PAPER, "--set", "simulation.duration=5", "--json", "--out", out)
+    assert result.exit_code == 0
+    summary = json.loads(result.stdout)
+    assert summary["status"] == "diverged" and 0 < summary["diverged_at"] < 5
+    with h5py.File(out) as f:
+        assert f.attrs["status"] == "diverged"
+        assert f["signals/position"].shape[0] == -(-f.attrs["samples"] // 10)
+    failing = invoke("run", PAPER, "--set", "simulation.duration=5", "--out", out, "--force",
+                     "--fail-on-divergence", "--quiet")
+    assert failing.exit_code == 3 and failing.stdout == ""
+
+
+def test_existing_results_are_never_overwritten_without_force(tmp_path):
+    out = tmp_path / "keep.h5"
+    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+    before = out.read_bytes()
+    line = one_error_line(invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out))
+    assert str(out) in line and "--force" in line
+    assert out.read_bytes() == before
+    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--force",
+                  "--quiet").exit_code == 0
+    assert out.read_bytes() != before
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("plant:\n  friction:\n    sigma0: -5\n", "bad.yaml:3: plant.friction.sigma0: must be > 0 (got -5)"),
+    ("plant:\n  mass: heavy\n", "bad.yaml:2: plant.mass: expected a number (got 'heavy')"),
+    ("plant:\n  mas: 10\n", "bad.yaml:2: plant.mas: unknown key (expected one of: mass, friction, initial)"),
+    ("estimator:\n  kind: adaptiv\n", "bad.yaml:2: estimator.kind: unknown estimator 'adaptiv'; registered:"),
+    ("estimator:\n  kind: adaptive\n  tau: 1\n", "bad.yaml:3: estimator.tau: unknown key (expected one of: kind, k, gamma"),
+    ("simulation:\n  integrator: rk5\n", "bad.yaml:2: simulation.integrator: unknown integrator 'rk5'; registered: euler, heun, rk4"),
+    ("plant:\n  friction: {fc: 2.0, fs: 1.5}\n", "bad.yaml:2: plant.friction.fs: must be >= fc = 2.0 (got 1.5)"),
+    ("plant: [1, 2\n", "bad.yaml:2: not valid YAML"),
+    ("- just\n- a list\n", "bad.yaml:1: expected a mapping of sections"),
+    ("noise:\n  std: 0.1\nnoise:\n  std: 0.2\n", "bad.yaml:3: noise: duplicate key"),
+    ("output:\n  every: 0\n", "bad.yaml:2: output.every: must be >= 1 (got 0)"),
+])
+def test_bad_scenarios_get_one_line(bad_file, text, expected, tmp_path):
+    path = bad_file(text)
+    for command in ("run", "validate"):
+        line = one_error_line(invoke(command, path))
+        assert expected in line, line
+        assert line.startswith(f"error: {path}:")
+    assert not list(tmp_path.glob("*.h5"))
+
+
+def test_unknown_kind_suggests_the_closest(bad_file):
+    line = one_error_line(invoke("validate", bad_file("estimator:\n  kind: finite-diference\n")))
+    assert "did you mean 'finite-difference'?" in line
+    for kind in ALL["estimator"]:
+        assert kind in line
+
+
+@pytest.mark.parametrize("override, expected", [
+    ("plant.friction.sigma0=-5", "--set plant.friction.sigma0=-5: plant.friction.sigma0: must be > 0 (got -5)"),
+    ("plant.friction.sigma9=3", "--set plant.friction.sigma9=3: plant.friction.sigma9: unknown key"),
+    ("estimator.gamma", "--set estimator.gamma: expected dotted.path=value"),
+    ("noise.std.value=1", "--set noise.std.value=1: noise.std is not a section"),
+    ("estimator.kind=kalmann", "--set estimator.kind=kalmann: estimator.kind: unknown estimator 'kalmann'"),
+    ("simulation.sample_time=fast", "--set simulation.sample_time=fast: simulation.sample_time: expected a number"),
+])
+def test_bad_overrides_get_one_line(override, expected):
+    line = one_error_line(invoke("validate", PAPER, "--set", override))
+    assert expected in line, line
+
+
+def test_bad_input_leaves_existing_results_untouched(tmp_path, bad_file):
+    out = tmp_path / "keep.h5"
+    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+    before = out.read_bytes()
+    one_error_line(invoke("run", bad_file("plant:\n  mass: -1\n"), "--out", out, "--force"))
+    one_error_line(invoke("run", PAPER, "--set", "noise.std=-1", "--out", out, "--force"))
+    assert out.read_bytes() == before
+
+
+def test_missing_and_unreadable_files(tmp_path):
+    assert "no such scenario file" in one_error_line(invoke("run", tmp_path / "nope.yaml"))
+    assert "no such results file" in one_error_line(invoke("show", tmp_path / "nope.h5"))
+    junk = tmp_path / "junk.h5"
+    junk.write_bytes(b"not hdf5 at all")
+    assert "unreadable results file" in one_error_line(invoke("show", junk))
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f["x"] = np.zeros(3)
+    assert "not a frictionlab results file" in one_error_line(invoke("show", other))
+
+
+def test_show_reads_back_what_run_wrote(tmp_path):
+    out = tmp_path / "r.h5"
+    ran = json.loads(invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--json", "--out", out).stdout)
+    shown = json.loads(invoke("show", out, "--json").stdout)
+    assert shown["metrics"] == ran["metrics"] and shown["status"] == "ok"
+    assert shown["signals"]["weights"]["shape"] == [200, 5]
+    text = invoke("show", out).stdout
+    assert "rms_error" in text and "estimator/" not in text.split("signals:")[1]  # `true` has no internals
+
+
+def test_list_shows_every_registry_entry_with_parameters():
+    result = invoke("list")
+    assert result.exit_code == 0
+    for what, registry in ALL.items():
+        assert f"{what}s:" in result.stdout
+        for kind in registry:
+            assert f"  {kind} " in result.stdout
+    assert "gamma" in result.stdout and "[1/s²]" in result.stdout  # parameters with units
+
+
+def test_validate_says_what_it_would_run():
+    result = invoke("validate", PAPER, "--set", "estimator.gamma=1000")
+    assert result.exit_code == 0 and "ok" in result.stdout and "300000 samples" in result.stdout
+
+
+def test_python_dash_m_and_console_script_agree(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "frictionlab", "validate", PAPER],
+                         capture_output=True, text=True, env={**os.environ})
+    assert out.returncode == 0 and "ok" in out.stdout
+    bad = subprocess.run([sys.executable, "-m", "frictionlab", "run", str(tmp_path / "x.yaml")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert bad.stderr.strip() == f"error: {tmp_path / 'x.yaml'}: no such scenario file"

@@ -1,0 +1,124 @@
+"""The closed loop on the paper's plant: the known answer, convergence in Ts, divergence, chunks."""
+
+import math
+
+import numpy as np
+import pytest
+
+from frictionlab import simulate
+from tests.conftest import scenario
+
+# simulation.md, "A known answer": an independent program of the same page.
+KNOWN_FULL_STATE = {
+    "rms_error": 0.0731129, "max_error": 0.393674, "rms_error_steady": 0.0306555,
+    "rms_velocity_error": 0.0, "rms_friction_error": 0.0823857, "rms_control": 1.04269,
+    "control_variation": 0.0751653, "final_position": 0.0220343,
+}
+
+
+@pytest.fixture(scope="module")
+def full_state():
+    return simulate(scenario("full-state"))
+
+
+@pytest.fixture(scope="module")
+def no_compensation():
+    return simulate(scenario("no-compensation"))
+
+
+def test_full_state_matches_the_independent_program(full_state):
+    assert full_state.status == "ok" and full_state.samples == 300_000
+    for key, expected in KNOWN_FULL_STATE.items():
+        # the reference gives 6 significant digits; a wrong sign or update order moves far more
+        assert full_state.metrics[key] == pytest.approx(expected, rel=2e-6, abs=1e-12), key
+
+
+def test_compensation_beats_pd_by_an_order_of_magnitude(full_state, no_compensation):
+    assert no_compensation.status == "ok"
+    assert no_compensation.metrics["rms_error"] == pytest.approx(0.974035, rel=2e-6)
+    assert full_state.metrics["rms_error"] < 0.1 * no_compensation.metrics["rms_error"]
+    # without compensation F̂ = 0, so the friction error is the friction itself
+    f = no_compensation.signals["friction"]
+    assert no_compensation.metrics["rms_friction_error"] == pytest.approx(
+        np.sqrt(np.mean(f ** 2)), rel=0.01)
+
+
+def test_sample_time_convergence_is_first_order(full_state):
+    """Controller states advance by forward Euler, so the loop converges as O(Ts): halving Ts
+    from 1 ms moves rms_error by < 0.5 %, and the differences halve with Ts."""
+    r = {ts: simulate(scenario("full-state", f"simulation.sample_time={ts}",
+                               "output.every=1000")).metrics["rms_error"]
+         for ts in (0.002, 0.0005)}
+    r[0.001] = full_state.metrics["rms_error"]
+    assert abs(r[0.0005] - r[0.001]) / r[0.001] < 5e-3
+    ratio = (r[0.002] - r[0.001]) / (r[0.001] - r[0.0005])
+    assert ratio == pytest.approx(2.0, rel=0.25)
+
+
+def test_published_filter_gains_diverge_and_keep_their_data():
+    run = simulate(scenario("paper"))
+    assert run.status == "diverged"
+    assert 0 < run.diverged_at < 10.0  # "within a few seconds" (paper-notes §6)
+    assert run.diverged_at == pytest.approx(run.samples * 0.001)
+    rows = -(-run.samples // 10)
+    assert all(len(x) == rows for x in run.signals.values())
+    assert np.all(np.isfinite(run.signals["position"][: rows - 1]))
+    assert math.isnan(run.metrics["rms_error_steady"])  # never reached t = 100 s
+
+
+def test_metrics_equal_numpy_over_every_sample():
+    run = simulate(scenario("full-state", "simulation.duration=30", "output.every=1",
+                            "metrics.steady_after=10"))
+    s = run.signals
+    e = s["position_ref"] - s["position"]
+    u = s["control"]
+    steady = s["time"] >= 10
+    expected = {
+        "rms_error": np.sqrt(np.mean(e ** 2)), "max_error": np.max(np.abs(e)),
+        "rms_error_steady": np.sqrt(np.mean(e[steady] ** 2)),
+        "rms_velocity_error": np.sqrt(np.mean((s["velocity_estimate"] - s["velocity"]) ** 2)),
+        "rms_friction_error": np.sqrt(np.mean((s["friction_estimate"] - s["friction"]) ** 2)),
+        "rms_control": np.sqrt(np.mean(u ** 2)),
+        "control_variation": np.sum(np.abs(np.diff(u))) / (len(u) * 0.001),
+    }
+    for key, value in expected.items():
+        assert run.metrics[key] == pytest.approx(value, rel=1e-10), key
+
+
+def test_chunked_run_is_bit_identical():
+    sc = scenario("paper-noisy", "estimator.gamma=2000", "estimator.k=100", "simulation.duration=20")
+    whole = simulate(sc)
+    seen = []
+    chunked = simulate(sc, chunk_seconds=3.0, on_chunk=lambda run, a, b: seen.append((a, b)))
+    assert len(seen) == 7 and seen[0][0] == 0 and seen[-1][1] == len(whole.signals["time"])
+    assert all(b == c for (_, b), (c, _) in zip(seen, seen[1:]))
+    np.testing.assert_equal(whole.metrics, chunked.metrics)
+    for name, values in whole.signals.items():
+        np.testing.assert_array_equal(values, chunked.signals[name], err_msg=name)
+
+
+def test_same_seed_same_bits_other_seed_other_noise():
+    base = ("estimator.gamma=2000", "estimator.k=100", "simulation.duration=10", "output.every=1")
+    a = simulate(scenario("paper-noisy", *base))
+    b = simulate(scenario("paper-noisy", *base))
+    c = simulate(scenario("paper-noisy", *base, "noise.seed=2"))
+    for name, values in a.signals.items():
+        np.testing.assert_array_equal(values, b.signals[name], err_msg=name)
+    np.testing.assert_equal(a.metrics, b.metrics)
+    noise_a = a.signals["position_measured"] - a.signals["position"]
+    noise_c = c.signals["position_measured"] - c.signals["position"]
+    assert not np.allclose(noise_a, noise_c)
+    # the noise is numpy's PCG64(seed) normal sequence, one draw per sample, std 0.01 m
+    drawn = np.random.Generator(np.random.PCG64(1)).normal(0.0, 0.01, 10_000)
+    np.testing.assert_allclose(noise_a, drawn, rtol=0, atol=1e-15)
+
+
+def test_noise_free_measurement_is_the_position(full_state):
+    np.testing.assert_array_equal(full_state.signals["position_measured"],
+                                  full_state.signals["position"])
+
+
+def test_nominal_mismatch_changes_the_loop():
+    exact = simulate(scenario("full-state", "simulation.duration=50"))
+    wrong = simulate(scenario("full-state", "simulation.duration=50", "controller.nominal.mass=12"))
+    assert wrong.metrics["rms_error"] != exact.metrics["rms_error"]

@@ -1,0 +1,51 @@
+"""Fuzzy basis functions: partition of unity, symmetry, and the paper's five sets."""
+
+import math
+
+import numpy as np
+import pytest
+
+from frictionlab import fuzzy
+from frictionlab.scenario import Scenario
+
+PAPER_CENTERS = [-1.0, -0.5, 0.0, 0.5, 1.0]
+
+
+def test_partition_of_unity_everywhere():
+    v = np.concatenate([np.linspace(-3, 3, 601), [-1e3, -60.0, 60.0, 1e3]])
+    zeta = fuzzy.evaluate(v, PAPER_CENTERS, 0.5)
+    assert np.all(zeta >= 0)
+    np.testing.assert_allclose(zeta.sum(axis=1), 1.0, rtol=0, atol=1e-15)
+
+
+def test_values_at_rest_from_the_gaussians():
+    """At v = 0 with σ = 0.5: μ = exp(−v̄²/(2·0.25)) = e^−2, e^−0.5, 1, e^−0.5, e^−2."""
+    mu = np.array([math.exp(-2), math.exp(-0.5), 1.0, math.exp(-0.5), math.exp(-2)])
+    np.testing.assert_allclose(fuzzy.evaluate(0.0, PAPER_CENTERS, 0.5)[0], mu / mu.sum(), rtol=1e-14)
+
+
+def test_mirror_symmetry_and_peaks():
+    v = np.linspace(-2, 2, 81)
+    zeta = fuzzy.evaluate(v, PAPER_CENTERS, 0.5)
+    np.testing.assert_allclose(zeta, fuzzy.evaluate(-v, PAPER_CENTERS, 0.5)[:, ::-1], atol=1e-15)
+    at_centres = fuzzy.evaluate(PAPER_CENTERS, PAPER_CENTERS, 0.5)
+    assert list(at_centres.argmax(axis=1)) == [0, 1, 2, 3, 4]
+
+
+def test_far_outside_the_nearest_set_takes_all():
+    zeta = fuzzy.evaluate([-50.0, 50.0], PAPER_CENTERS, [0.5, 0.4, 0.3, 0.4, 0.5])
+    np.testing.assert_allclose(zeta, [[1, 0, 0, 0, 0], [0, 0, 0, 0, 1]], atol=1e-150)
+
+
+def test_default_sets_are_the_papers():
+    c = Scenario().controller
+    assert c.fuzzy.centers == PAPER_CENTERS
+    np.testing.assert_array_equal(c.fuzzy.width_array(), [0.5] * 5)
+
+
+def test_widths_must_match_centres():
+    from frictionlab.errors import UserError
+    from frictionlab.config import validate
+
+    with pytest.raises(UserError, match=r"controller.fuzzy.widths: need one per centre"):
+        validate({"controller": {"fuzzy": {"centers": [0, 1], "widths": [0.5]}}}, "x.yaml")

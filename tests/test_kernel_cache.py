@@ -1,0 +1,68 @@
+"""The compiled kernel is cached on disk: a second process loads it instead of compiling."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from tests.conftest import ROOT
+
+PROBE = r"""
+import json, sys
+import frictionlab
+from frictionlab.config import load_scenario
+from frictionlab.kernel import is_cached
+from frictionlab.simulate import load_kernel
+sc = load_scenario(sys.argv[1], ["simulation.duration=1"])
+loop = load_kernel(sc)
+cached = is_cached(sys.modules[loop.__module__])
+run = frictionlab.simulate(sc)
+stats = getattr(loop, "stats", None)  # a plain function under NUMBA_DISABLE_JIT=1
+print(json.dumps({"cached_before": cached, "jit": stats is not None,
+                  "hits": sum(stats.cache_hits.values()) if stats else 0,
+                  "misses": sum(stats.cache_misses.values()) if stats else 0,
+                  "rms": run.metrics["rms_error"]}))
+"""
+
+
+def probe(tmp_path: Path, env_extra: dict | None = None) -> dict:
+    env = {**os.environ, "FRICTIONLAB_CACHE_DIR": str(tmp_path / "kernels"),
+           "NUMBA_CACHE_DIR": str(tmp_path / "numba"), **(env_extra or {})}
+    script = tmp_path / "probe.py"  # a file: numba cannot cache code from `python -c`
+    script.write_text(PROBE)
+    out = subprocess.run([sys.executable, str(script), str(ROOT / "configs" / "paper.yaml")],
+                         env=env, capture_output=True, text=True, check=True, cwd=tmp_path)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def cache_files(tmp_path: Path) -> set[str]:
+    return {str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()}
+
+
+def test_second_process_loads_the_cached_kernel(tmp_path):
+    first = probe(tmp_path)
+    assert first["cached_before"] is False and first["misses"] == 1 and first["hits"] == 0
+    files = cache_files(tmp_path)
+    second = probe(tmp_path)
+    assert second["cached_before"] is True and second["misses"] == 0 and second["hits"] == 1
+    assert cache_files(tmp_path) == files  # nothing recompiled, no new cache entries
+    assert second["rms"] == first["rms"]
+
+
+def test_cli_says_when_it_compiles(tmp_path):
+    env = {**os.environ, "FRICTIONLAB_CACHE_DIR": str(tmp_path / "k"), "NUMBA_CACHE_DIR": str(tmp_path / "n")}
+    cmd = [sys.executable, "-m", "frictionlab", "run", str(ROOT / "configs" / "paper.yaml"),
+           "--set", "simulation.duration=1", "--out", str(tmp_path / "r.h5"), "--force"]
+    first = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp_path)
+    second = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp_path)
+    assert first.returncode == 0 and second.returncode == 0, first.stderr + second.stderr
+    assert "compiling the simulation kernel (first run only)" in first.stderr
+    assert "compiling" not in second.stderr
+
+
+def test_disabled_jit_runs_the_same_code(tmp_path):
+    jit = probe(tmp_path)
+    plain = probe(tmp_path, {"NUMBA_DISABLE_JIT": "1"})
+    assert jit["jit"] and not plain["jit"]
+    assert plain["rms"] == jit["rms"] or abs(plain["rms"] - jit["rms"]) < 1e-12 * jit["rms"]
