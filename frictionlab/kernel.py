@@ -36,9 +36,15 @@ LOOP = '''
 @njit(cache=True, nogil=True, error_model="numpy")
 def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
              plant_p, ref_p, est_p, ctl_p, noise, x, est_s, ctl_s, est_out, ctl_out, rec, acc):
-    """Samples k_start … k_stop−1 of simulation.md; returns (status, samples done)."""
+    """Samples k_start … k_stop−1 of simulation.md; returns (status, samples done).
+
+    All state lives in the arrays passed in (x, est_s, ctl_s, acc), so consecutive calls over
+    consecutive ranges give the same bits as one call over the whole range."""
     y, v, z = x[0], x[1], x[2]
-    n_est, n_ctl = est_out.size, ctl_out.size
+    n_est, n_ctl, n_ctl_s = est_out.size, ctl_out.size, ctl_s.size
+    # accumulators in locals: the compiler keeps them in registers
+    sum_e2, max_e, sum_e2_steady, n_steady = acc[0], acc[1], acc[2], acc[3]
+    sum_dv2, sum_df2, sum_u2, sum_du, u_prev = acc[4], acc[5], acc[6], acc[7], acc[8]
     status = 0
     k = k_start
     while k < k_stop:
@@ -61,27 +67,29 @@ def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
                 rec[r, 10 + n_est + j] = ctl_out[j]
 
         e = yd - y
-        acc[0] += e * e
-        acc[1] = max(acc[1], abs(e))
+        sum_e2 += e * e
+        max_e = max(max_e, abs(e))
         if t >= steady_after:
-            acc[2] += e * e
-            acc[3] += 1.0
-        acc[4] += (vhat - v) ** 2
-        acc[5] += (ctl_out[0] - f) ** 2
-        acc[6] += u * u
+            sum_e2_steady += e * e
+            n_steady += 1.0
+        sum_dv2 += (vhat - v) ** 2
+        sum_df2 += (ctl_out[0] - f) ** 2
+        sum_u2 += u * u
         if k > 0:
-            acc[7] += abs(u - acc[8])
-        acc[8] = u
+            sum_du += abs(u - u_prev)
+        u_prev = u
 
         y, v, z = advance(plant_p, y, v, z, u, ts, substeps)
         k += 1
         finite = np.isfinite(y) and np.isfinite(v) and np.isfinite(z) and np.isfinite(u)
-        for j in range(ctl_s.size):
+        for j in range(n_ctl_s):
             finite = finite and np.isfinite(ctl_s[j])
         if not finite or abs(y) > limit:
             status = 1
             break
     x[0], x[1], x[2] = y, v, z
+    acc[0], acc[1], acc[2], acc[3] = sum_e2, max_e, sum_e2_steady, n_steady
+    acc[4], acc[5], acc[6], acc[7], acc[8] = sum_dv2, sum_df2, sum_u2, sum_du, u_prev
     return status, k
 '''
 

@@ -16,11 +16,15 @@ import re
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from frictionlab.component import Signal
 from frictionlab.errors import UserError
+
+if TYPE_CHECKING:
+    import h5py
 
 FORMAT, FORMAT_VERSION = "frictionlab-run", 1
 PART = re.compile(r"^\.(?P<final>.+)\.(?P<pid>\d+)\.part$")
@@ -136,8 +140,9 @@ def _remove_stale_parts(folder: Path) -> None:
             pass
 
 
-def save_run(run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip") -> Path:
-    """Write `run` to `path` atomically; an existing file is replaced only with `force`."""
+def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bool = False) -> Path:
+    """Create the HDF5 file `path` with `write(file)`, atomically: a temporary file in the same
+    folder, renamed when complete. An existing file is replaced only with `force`."""
     import h5py
 
     path = Path(path)
@@ -147,7 +152,7 @@ def save_run(run: Run, path: str | Path, force: bool = False, compression: str |
     tmp = path.parent / f".{path.name}.{os.getpid()}.part"
     try:
         with h5py.File(tmp, "w") as f:
-            _write(f, run, compression)
+            write(f)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
@@ -158,12 +163,17 @@ def save_run(run: Run, path: str | Path, force: bool = False, compression: str |
                 os.link(tmp, path)  # atomic, and fails rather than overwrite
             except FileExistsError:
                 raise UserError(f"{path}: exists; pass --force to overwrite it") from None
-            except OSError:
+            except OSError:  # no hard links here: the check above is the guard
                 os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
-    run.path = path
     return path
+
+
+def save_run(run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip") -> Path:
+    """Write `run` to `path` atomically; an existing file is replaced only with `force`."""
+    run.path = write_hdf5(path, lambda f: _write(f, run, compression), force)
+    return run.path
 
 
 def _write(f, run: Run, compression: str | None) -> None:
