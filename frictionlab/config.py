@@ -7,6 +7,7 @@ Errors read `FILE:LINE: dotted.path: what was expected (got …)`; an error in a
 from __future__ import annotations
 
 import re
+import typing
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -80,25 +81,33 @@ def apply_override(data: dict, assignment: str) -> Loc:
     return keys
 
 
-def _model_at(loc: Loc, data: Any) -> type[BaseModel] | None:
-    """The pydantic model that validates the mapping at `loc` (to list its keys)."""
-    model: type[BaseModel] | None = Scenario
+def _model_at(root: type[BaseModel], loc: Loc, data: Any) -> type[BaseModel] | None:
+    """The pydantic model that validates the mapping at `loc` under `root` (to list its keys):
+    through nested models, lists of models, and `kind`-chosen registry sections."""
+    current: Any = root
     for key in loc:
-        field = model.model_fields.get(key) if model else None
+        data = data[key] if isinstance(data, (dict, list)) and _has(data, key) else {}
+        if isinstance(key, int):
+            args = typing.get_args(current)
+            current = args[0] if typing.get_origin(current) in (list, tuple) and args else None
+            continue
+        if not (isinstance(current, type) and issubclass(current, BaseModel)):
+            return None
+        field = current.model_fields.get(key)
         if field is None:
             return None
-        data = data.get(key, {}) if isinstance(data, dict) else {}
         kind_of = next((m for m in field.metadata if isinstance(m, KindOf)), None)
-        if kind_of is not None:
-            model = kind_of.model_for(data)
-        elif isinstance(field.annotation, type) and issubclass(field.annotation, BaseModel):
-            model = field.annotation
-        else:
-            return None
-    return model
+        current = kind_of.model_for(data) if kind_of is not None else field.annotation
+    return current if isinstance(current, type) and issubclass(current, BaseModel) else None
 
 
-def _describe(err: dict, data: dict) -> tuple[Loc, str]:
+def _has(container: dict | list, key) -> bool:
+    if isinstance(container, dict):
+        return key in container
+    return isinstance(key, int) and 0 <= key < len(container)
+
+
+def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     """A readable (loc, message) for one pydantic error."""
     loc, kind, ctx, got = tuple(err["loc"]), err["type"], err.get("ctx", {}), err.get("input")
     bounds = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
@@ -106,7 +115,7 @@ def _describe(err: dict, data: dict) -> tuple[Loc, str]:
         limit = next(iter(ctx.values()))
         return loc, f"must be {bounds[kind]} {limit:g} (got {got!r})"
     if kind == "extra_forbidden":
-        model = _model_at(loc[:-1], data)
+        model = _model_at(root, loc[:-1], data)
         known = f" (expected one of: {', '.join(model.model_fields)})" if model else ""
         return loc, f"unknown key{known}"
     if kind == "missing":
@@ -128,16 +137,17 @@ def _describe(err: dict, data: dict) -> tuple[Loc, str]:
     return loc, message
 
 
-def validate(data: dict, where: str, lines: dict[Loc, int] | None = None,
-             overrides: dict[Loc, str] | None = None) -> Scenario:
-    """Validate plain scenario data; errors become one line each, naming file, line and path."""
+def validate_model(model: type[BaseModel], data: dict, where: str,
+                   lines: dict[Loc, int] | None = None, overrides: dict[Loc, str] | None = None):
+    """`model.model_validate(data)`; each error becomes one line naming the file and line (or the
+    `--set` that caused it), the dotted path and what was expected."""
     lines, overrides = lines or {}, overrides or {}
     try:
-        return Scenario.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         messages = []
         for err in exc.errors():
-            loc, message = _describe(err, data)
+            loc, message = _describe(err, data, model)
             dotted = ".".join(map(str, loc)) or "(top level)"
             source = next((f"--set {text}" for path, text in overrides.items()
                            if loc[:len(path)] == path), None)
@@ -146,6 +156,12 @@ def validate(data: dict, where: str, lines: dict[Loc, int] | None = None,
                 source = f"{where}:{line}" if line else where
             messages.append(f"{source}: {dotted}: {message}")
         raise UserError("\n".join(messages)) from None
+
+
+def validate(data: dict, where: str, lines: dict[Loc, int] | None = None,
+             overrides: dict[Loc, str] | None = None) -> Scenario:
+    """Validate plain scenario data (see `validate_model`)."""
+    return validate_model(Scenario, data, where, lines, overrides)
 
 
 def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:

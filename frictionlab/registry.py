@@ -28,6 +28,7 @@ class Registry(Generic[T]):
         self.entry_point_group = entry_point_group
         self._entries: dict[str, T] = {}
         self._plugins_loaded = entry_point_group is None
+        self.broken: dict[str, str] = {}  # entry point → why it did not load
 
     def register(self, kind: str) -> Callable[[T], T]:
         """Class decorator: make `cls` the entry for `kind`."""
@@ -46,9 +47,16 @@ class Registry(Generic[T]):
             return
         self._plugins_loaded = True
         for ep in metadata.entry_points(group=self.entry_point_group):
-            loaded = ep.load()
-            if callable(loaded) and not isinstance(loaded, type):
-                loaded()
+            # A broken plugin must not break the commands that do not use it: remember why, and
+            # say so where its kind would be looked up (unknown-key messages, `frictionlab list`).
+            try:
+                loaded = ep.load()
+                if callable(loaded) and not isinstance(loaded, type):
+                    loaded()
+            except Exception as err:  # noqa: BLE001  (any failure of outside code)
+                dist = getattr(ep, "dist", None)
+                where = f" from {dist.name} {dist.version}" if dist is not None else ""
+                self.broken[ep.name] = f"{ep.value}{where}: {err.__class__.__name__}: {err}"
 
     def get(self, kind: str) -> T:
         """The entry for `kind`; an unknown key lists the known ones and the closest match."""
@@ -62,7 +70,10 @@ class Registry(Generic[T]):
         known = sorted(self)
         msg = f"unknown {self.what} {kind!r}; registered: {', '.join(known)}"
         close = difflib.get_close_matches(str(kind), known, n=1)
-        return msg + (f" (did you mean {close[0]!r}?)" if close else "")
+        msg += f" (did you mean {close[0]!r}?)" if close else ""
+        for name, why in self.broken.items():
+            msg += f"; plugin {name!r} failed to load ({why})"
+        return msg
 
     def __contains__(self, kind: object) -> bool:
         self._load_plugins()

@@ -48,11 +48,16 @@ def noise_sequence(scenario: Scenario) -> np.ndarray:
     return rng.normal(0.0, scenario.noise.std, n)
 
 
+def kernel_key(scenario: Scenario) -> tuple[str, str, str, str]:
+    """The block modules (reference, estimator, controller, integrator) that select a kernel."""
+    return (scenario.reference.module_name(), scenario.estimator.module_name(),
+            scenario.controller.module_name(),
+            INTEGRATORS.get(scenario.simulation.integrator).module_name())
+
+
 def load_kernel(scenario: Scenario, notify: Notify | None = None):
     """The compiled `simulate` for the scenario's blocks; `notify` hears of a first-time compile."""
-    integrator = INTEGRATORS.get(scenario.simulation.integrator)
-    module = kernel.kernel_module(scenario.reference.module_name(), scenario.estimator.module_name(),
-                                  scenario.controller.module_name(), integrator.module_name())
+    module = kernel.kernel_module(*kernel_key(scenario))
     if notify is not None and not kernel.is_cached(module):
         notify("compiling the simulation kernel (first run only)…")
     return module.simulate

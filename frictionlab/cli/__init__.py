@@ -30,7 +30,7 @@ def user_errors(command):
                 typer.echo(f"error: {line}", err=True)
             raise typer.Exit(err.exit_code) from None
         except KeyboardInterrupt:
-            typer.echo("interrupted; no results file written", err=True)
+            typer.echo("interrupted: files already saved are complete; none is left half-written", err=True)
             raise typer.Exit(130) from None
 
     return wrapper
@@ -40,11 +40,19 @@ def err(message: str) -> None:
     typer.echo(message, err=True)
 
 
-def register() -> None:
-    from frictionlab.cli import listing, run, show, validate
+_registered = False
 
-    for module in (run, validate, show, listing):
-        module.register(app)
+
+def register() -> typer.Typer:
+    """Add every subcommand to `app` (once) and return it."""
+    global _registered
+    if not _registered:
+        from frictionlab.cli import compare, estimate, listing, run, show, validate, view
+
+        for module in (run, validate, show, listing, compare, estimate, view):
+            module.register(app)
+        _registered = True
+    return app
 
 
 def main() -> None:

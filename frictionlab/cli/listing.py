@@ -37,3 +37,5 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"  {kind:<20} {cls.summary}")
                 for name, default, description in parameters(cls):
                     typer.echo(f"      {name:<22} = {default!s:<14} {description}")
+            for name, why in registry.broken.items():
+                typer.echo(f"  {name:<20} (plugin failed to load: {why})")

@@ -38,6 +38,14 @@ def register(app: typer.Typer) -> None:
         quiet: bool = typer.Option(False, "--quiet", help="Print nothing but errors."),
         fail_on_divergence: bool = typer.Option(False, "--fail-on-divergence",
                                                 help="Exit 3 when the run diverges."),
+        rerun: bool = typer.Option(False, "--rerun", help="Stream the run live to a Rerun viewer "
+                                   "it spawns (needs a display)."),
+        rerun_connect: Optional[str] = typer.Option(
+            None, "--rerun-connect", metavar="URL",
+            help="Stream the run live to a running Rerun viewer (URL, HOST:PORT or PORT), "
+                 "e.g. rerun+http://127.0.0.1:9876/proxy."),
+        rrd: Optional[Path] = typer.Option(None, "--rrd", metavar="FILE", help="Save the run as a "
+                                           "Rerun recording (with or without a viewer)."),
     ):
         """Simulate SCENARIO, print its metrics and save one HDF5 results file."""
         from frictionlab.config import load_scenario
@@ -48,13 +56,21 @@ def register(app: typer.Typer) -> None:
         path = out if out is not None else default_path(sc.name)
         check_writable(path, force)
         notify = None if quiet else err
-        result = simulate(sc, notify=notify)
+        live = None
+        if rerun or rerun_connect or rrd:  # rerun is imported only then
+            from frictionlab.viewer import Live
+
+            live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)
+        result = simulate(sc, notify=notify, on_chunk=live.on_chunk if live else None,
+                          chunk_seconds=live.chunk_seconds if live else None)
         save_run(result, path, force=force)
+        if live is not None:
+            live.finish(result)
         if as_json:
             typer.echo(json.dumps(result.summary()))
         elif not quiet:
             typer.echo(f"{sc.name}: {sc.description}".rstrip(": "))
             typer.echo(format_metrics(result))
-            typer.echo(f"saved {path}")
+            typer.echo(f"saved {path}" + (f" and {rrd}" if rrd else ""))
         if result.diverged and fail_on_divergence:
             raise typer.Exit(3)

@@ -1,7 +1,11 @@
 """Velocity estimators: v̂_k from the measured positions y_m,0 … y_m,k (simulation.md step 3).
 
 Continuous-time estimators are discretised by forward Euler at the sample time: the output at t_k
-is read from the state at t_k, then the state advances one step using y_m,k.
+is read from the state at t_k, then the state advances one step using y_m,k. Exceptions, each
+documented in its module: discrete filters whose output uses y_m,k (finite-difference,
+dirty-derivative, kalman), and high-gain, integrated exactly over the held sample. docs/estimators.md
+lists them all and says how to write one.
 """
 
-from frictionlab.estimators import adaptive, finite_difference, true  # noqa: F401  (registers them)
+from frictionlab.estimators import (  # noqa: F401  (registers them)
+    adaptive, dirty_derivative, finite_difference, high_gain, kalman, levant, true)

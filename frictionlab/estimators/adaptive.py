@@ -6,6 +6,13 @@
     ε̂_T' = |e_T|
     v̂ = θ̂_T
 
+Two robustness modifications that are not in the paper, both off by default (0 reproduces the
+paper's filter bit for bit): σ-modification of the switching gain, ε̂_T' = |e_T| − leakage·ε̂_T
+(the leakage of Ioannou & Sun, *Robust Adaptive Control*, 1996, ch. 8; it bounds ε̂_T under noise,
+at max(ε̂_T(0), max|e_T|/leakage)), and a dead zone: θ̂_T and ε̂_T are frozen while |e_T| < deadzone
+(Ioannou & Sun, ch. 8; ŷ_T still moves): with a dead zone of a few noise std, ε̂_T grows only on
+the samples where |e_T| exceeds it.
+
 Discretised by forward Euler at Ts. Once the filter slides (e_T ≡ 0) θ̂_T stops adapting and the
 switching term carries the mismatch; under noise ε̂_T only grows (paper-notes §3). θ̂_T, ε̂_T and
 e_T are recorded so that this shows.
@@ -38,11 +45,16 @@ class AdaptiveFilter(Estimator):
     kind: Literal["adaptive"] = "adaptive"
     k: float = Field(1.0, gt=0, description="observer gain k [1/s]")
     gamma: float = Field(0.5, gt=0, description="adaptation gain γ [1/s²]")
+    leakage: float = Field(0.0, ge=0, description="leakage of ε̂_T, ε̂_T' = |e_T| − leakage·ε̂_T "
+                                                  "[1/s]; 0: the paper's law")
+    deadzone: float = Field(0.0, ge=0, description="no adaptation of θ̂_T, ε̂_T while |e_T| < "
+                                                   "deadzone [m]; 0: the paper's law")
     initial: AdaptiveInitial = AdaptiveInitial()
 
     def parameters(self, scenario) -> np.ndarray:
         use_first = self.initial.y_hat is None
-        return np.array([self.k, self.gamma, 1.0 if use_first else 0.0])
+        return np.array([self.k, self.gamma, 1.0 if use_first else 0.0, self.leakage,
+                         self.deadzone])
 
     def initial_state(self, scenario) -> np.ndarray:
         y_hat = 0.0 if self.initial.y_hat is None else self.initial.y_hat
@@ -64,11 +76,15 @@ def init(p, s, ym0):
 
 @njit(cache=True)
 def update(p, s, ym, v, ts, out):
-    k, gamma = p[0], p[1]
+    k, gamma, leakage, deadzone = p[0], p[1], p[3], p[4]
     e = s[Y_HAT] - ym
     theta, eps = s[THETA], s[EPS]
     out[0], out[1], out[2] = theta, eps, e
     s[Y_HAT] += ts * (-k * e + theta - eps * np.sign(e))
-    s[THETA] = theta - ts * gamma * e
-    s[EPS] = eps + ts * abs(e)
+    if not abs(e) < deadzone:  # written so that deadzone = 0 always adapts, even on NaN
+        s[THETA] = theta - ts * gamma * e
+        if leakage == 0.0:  # the paper's law exactly (0·ε̂ would turn an infinite ε̂ into NaN)
+            s[EPS] = eps + ts * abs(e)
+        else:
+            s[EPS] = eps + ts * (abs(e) - leakage * eps)
     return theta

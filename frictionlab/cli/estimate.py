@@ -1,0 +1,79 @@
+"""`frictionlab estimate`: estimators open loop on a position record; errors, lag, one HDF5 file."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from frictionlab.cli import user_errors
+from frictionlab.cli.compare import ESTIMATOR_HELP
+
+
+def _num(x: float, unit: str = "") -> str:
+    return "—" if math.isnan(x) else f"{x:.4g}{unit}"
+
+
+def format_table(result) -> str:
+    head = ["estimator", "rms_error [m/s]", "max_error [m/s]", "lag [s]", "note"]
+    body = []
+    for e in result.estimates:
+        m = e.metrics
+        note = "" if e.not_finite_from is None else f"not finite from t = {e.not_finite_from:g} s"
+        body.append([e.variant.label, _num(m["rms_error"]), _num(m["max_error"]), _num(m["lag"]), note])
+    widths = [max(len(r[i]) for r in [head] + body) for i in range(len(head))]
+    fmt = lambda r: "  ".join(c.ljust(w) if i in (0, 4) else c.rjust(w)  # noqa: E731
+                              for i, (c, w) in enumerate(zip(r, widths))).rstrip()
+    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(r) for r in body])
+
+
+def register(app: typer.Typer) -> None:
+    @app.command()
+    @user_errors
+    def estimate(
+        source: Path = typer.Argument(..., help="Signal spec (.yaml), results file (.h5) or CSV."),
+        estimator: Optional[list[str]] = typer.Option(None, "--estimator", "-e", help=ESTIMATOR_HELP),
+        out: Optional[Path] = typer.Option(None, "--out", help="HDF5 file of the estimates "
+                                           "(default: runs/estimate-<source>-<time>.h5)."),
+        force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
+        as_json: bool = typer.Option(False, "--json", help="Print the table as one JSON object only."),
+        skip: Optional[float] = typer.Option(None, "--skip", help="Transient left out of the "
+                                             "metrics, in s (default: the first 10 % of the record)."),
+        max_lag: Optional[float] = typer.Option(None, "--max-lag", help="Largest |lag| searched, in s "
+                                                "(default: 10 % of the record)."),
+        time_column: str = typer.Option("time", "--time-column", help="CSV: time column (s)."),
+        position_column: str = typer.Option("position", "--position-column",
+                                            help="CSV: measured position column (m)."),
+        velocity_column: Optional[str] = typer.Option(None, "--velocity-column",
+                                                      help="CSV: true velocity column (m/s) "
+                                                           "(ground truth; optional)."),
+        allow_irregular: bool = typer.Option(False, "--allow-irregular", help="Run a record with "
+                                             "irregular time stamps as if equally spaced at the "
+                                             "median step (default: an error)."),
+    ):
+        """Run estimators open loop on a position record: RMS and max error and lag against the
+        true velocity (where known); the estimates go to one HDF5 file."""
+        from frictionlab.estimate import estimate as run_estimate
+        from frictionlab.estimate import load_source, save_estimation
+        from frictionlab.results import check_writable, default_path
+        from frictionlab.variants import parse_variants
+
+        variants = parse_variants(estimator or [])
+        src = load_source(source, time_column=time_column, position_column=position_column,
+                          velocity_column=velocity_column, allow_irregular=allow_irregular)
+        path = out if out is not None else default_path(f"estimate-{src.name}")
+        check_writable(path, force)
+        result = run_estimate(src, variants, skip=skip, max_lag=max_lag)
+        save_estimation(result, path, force=force)
+        if as_json:
+            typer.echo(json.dumps(result.summary()))
+            return
+        typer.echo(f"{source}: {src.kind}, {src.time.size} samples at {src.sample_time:.6g} s; "
+                   f"metrics over t >= {result.skip:g} s, lag searched within ±{result.max_lag:g} s")
+        for note in result.notes:
+            typer.echo(f"note: {note}")
+        typer.echo(format_table(result))
+        typer.echo(f"saved {path}")

@@ -1,0 +1,36 @@
+"""`frictionlab view`: saved runs in the Rerun viewer, overlaid, or in one .rrd recording."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from frictionlab.cli import err, user_errors
+
+
+def register(app: typer.Typer) -> None:
+    @app.command()
+    @user_errors
+    def view(
+        results: list[Path] = typer.Argument(..., metavar="RUN.h5...", help="Results files."),
+        rrd: Optional[Path] = typer.Option(None, "--rrd", metavar="FILE", help="Write the runs to "
+                                           "one Rerun recording instead of opening a viewer."),
+        rerun: bool = typer.Option(False, "--rerun", help="Also open a viewer when --rrd is given."),
+        rerun_connect: Optional[str] = typer.Option(None, "--rerun-connect", metavar="URL",
+                                                    help="Send the runs to a running Rerun viewer."),
+        force: bool = typer.Option(False, "--force", help="Overwrite an existing --rrd file."),
+    ):
+        """Open results files in a Rerun viewer it spawns, overlaid (or write them with --rrd)."""
+        from frictionlab.results import load_run
+        from frictionlab.viewer import check_viewer, show_runs
+
+        spawn = rerun or (rrd is None and rerun_connect is None)
+        check_viewer(spawn, rerun_connect)  # before reading anything
+        runs = [load_run(path) for path in results]
+        names = show_runs(runs, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force, notify=err)
+        for path, (label, slug) in zip(results, names):
+            typer.echo(f"{path}: {label} → /signals/*/{slug}")
+        if rrd is not None:
+            typer.echo(f"saved {rrd}")

@@ -1,0 +1,134 @@
+"""Estimator variants from the command line: `KIND[:key=value,…]` → a registry kind and its fields.
+
+    adaptive:gamma=1000,k=50          {kind: adaptive, gamma: 1000, k: 50}
+    adaptive:initial.theta=0.2        nested fields by dotted key
+    finite-difference                 the kind with its defaults
+
+Values are read as YAML scalars (or flow lists such as `[1, 2]`, whose commas do not split). A
+variant REPLACES a scenario's whole estimator section, so fields not given take the kind's defaults.
+Errors are `UserError`s that name the option, e.g.
+`--estimator adaptive:gamma=-1: estimator.gamma: must be > 0 (got -1)`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+
+from frictionlab.errors import UserError
+
+KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One estimator to try: its registry `kind` and field overrides (dotted key → value)."""
+
+    kind: str
+    params: dict[str, Any] = field(default_factory=dict, hash=False)
+
+    @property
+    def label(self) -> str:
+        """`kind:key=value,…` in a canonical spelling (what tables show)."""
+        if not self.params:
+            return self.kind
+        return self.kind + ":" + ",".join(f"{k}={_text(v)}" for k, v in self.params.items())
+
+    @property
+    def slug(self) -> str:
+        """A file- and HDF5-safe name: `adaptive-gamma1000-k50`."""
+        parts = [self.kind] + [f"{k}{_text(v)}" for k, v in self.params.items()]
+        return "-".join(re.sub(r"[^A-Za-z0-9.+-]+", "", p) or "x" for p in parts)
+
+    @property
+    def option(self) -> str:
+        """How errors name it: `--estimator adaptive:gamma=1000`."""
+        return f"--estimator {self.label}"
+
+    def section(self) -> dict:
+        """The estimator section {kind: …, **fields}, dotted keys nested."""
+        data: dict = {"kind": self.kind}
+        for dotted, value in self.params.items():
+            node = data
+            keys = dotted.split(".")
+            for key in keys[:-1]:
+                child = node.setdefault(key, {})
+                if not isinstance(child, dict):
+                    raise UserError(f"{self.option}: {key} is both a value and a section")
+                node = child
+            node[keys[-1]] = value
+        return data
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, str):
+        return value
+    text = yaml.safe_dump(value, default_flow_style=True, width=1 << 20).strip()
+    return text.removesuffix("...").strip()
+
+
+def _split(text: str) -> list[str]:
+    """Split on commas outside brackets."""
+    parts, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        depth += {"[": 1, "{": 1, "]": -1, "}": -1}.get(ch, 0)
+        if ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    return parts
+
+
+def parse_variant(spec: str) -> Variant:
+    """`KIND[:key=value,…]` → Variant; the kind is checked later, against the registry."""
+    where = f"--estimator {spec}"
+    kind, _, rest = spec.strip().partition(":")
+    kind = kind.strip()
+    if not kind:
+        raise UserError(f"{where}: expected KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50")
+    params: dict[str, Any] = {}
+    if rest.strip():
+        for item in _split(rest):
+            key, eq, text = item.partition("=")
+            key = key.strip()
+            if not eq:
+                raise UserError(f"{where}: {item.strip()!r}: expected key=value "
+                                f"(KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50)")
+            if not KEY.match(key) or key == "kind":
+                raise UserError(f"{where}: {key!r} is not a field name (dotted for nested fields)")
+            if key in params:
+                raise UserError(f"{where}: {key} is given twice")
+            try:
+                params[key] = yaml.safe_load(text) if text.strip() else None
+            except yaml.YAMLError:
+                raise UserError(f"{where}: {key}: the value {text!r} is not a YAML scalar "
+                                "or list") from None
+    return Variant(kind, params)
+
+
+def parse_variants(specs: list[str] | tuple[str, ...]) -> list[Variant]:
+    """Parse every spec; two specs that mean the same variant are an error."""
+    if not specs:
+        from frictionlab.registry import ESTIMATORS
+
+        raise UserError("give at least one --estimator KIND[:key=value,…]; registered: "
+                        + ", ".join(sorted(ESTIMATORS)))
+    variants = [v if isinstance(v, Variant) else parse_variant(v) for v in specs]
+    seen: dict[str, str] = {}
+    for v in variants:
+        if v.slug in seen:
+            raise UserError(f"{v.option}: the same variant as --estimator {seen[v.slug]} "
+                            f"(file name {v.slug})")
+        seen[v.slug] = v.label
+    return variants
+
+
+def with_variant(data: dict, variant: Variant):
+    """Validate scenario `data` with its estimator section replaced by `variant`."""
+    from frictionlab.config import validate
+
+    data = {**data, "estimator": variant.section()}
+    return validate(data, variant.option)

@@ -1,0 +1,271 @@
+"""Rerun output: recordings read back with rerun's own reader match the results files.
+
+Short runs (10 s simulated, every 10th sample). The live tests start a headless gRPC server (the
+viewer binary of the rerun-sdk wheel) and kill it by its pid.
+"""
+
+import json
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import CONFIGS
+
+SHORT = ["--set", "simulation.duration=10", "--set", "output.every=10"]
+
+
+@pytest.fixture
+def cli():
+    from typer.testing import CliRunner
+
+    from frictionlab.cli import app, register
+
+    register()
+    runner = CliRunner()
+    return lambda *args: runner.invoke(app, [str(a) for a in args])
+
+
+def read_rrd(path):
+    """{entity: (time [ns], values (rows, columns))} of the temporal chunks, and the static data:
+    {entity: {column: value}}, the row with the latest row id winning (as in the viewer)."""
+    from rerun.chunk import RrdReader
+
+    temporal, static, latest = {}, {}, {}
+    for chunk in RrdReader(path).stream():
+        batch = chunk.to_record_batch()
+        if chunk.is_static:
+            rows = batch.to_pylist()
+            for row in rows:
+                row_id = row.pop("rerun.controls.RowId")
+                if chunk.entity_path not in latest or row_id > latest[chunk.entity_path]:
+                    latest[chunk.entity_path], static[chunk.entity_path] = row_id, row
+        elif "Scalars:scalars" in batch.schema.names:
+            t = batch.column("time").cast("int64").to_numpy()
+            v = np.array(batch.column("Scalars:scalars").to_pylist(), dtype=float)
+            temporal.setdefault(chunk.entity_path, []).append((t, v))
+    out = {}
+    for entity, parts in temporal.items():
+        t = np.concatenate([p[0] for p in parts])
+        v = np.concatenate([p[1] for p in parts])
+        order = np.argsort(t, kind="stable")
+        out[entity] = (t[order], v[order])
+    return out, static
+
+
+def blueprint_names(path):
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(path)
+    (store,) = reader.blueprints()
+    names = []
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        for col in batch.schema.names:
+            if col.endswith("display_name"):
+                names += [x[0] for x in batch.column(col).to_pylist() if x]
+    return names
+
+
+def check_matches(entities, static, run, slug, label):
+    """Every signal of `run` is /signals/<name>/<slug>: same rows, same times, same values."""
+    t_ns = np.round(run.signals["time"] * 1e9).astype(np.int64)
+    expected = {f"/signals/{name}/{slug}" for name, v in run.signals.items()
+                if name != "time" and (v.ndim == 1 or v.shape[1] > 0)}
+    assert {e for e in entities if e.endswith(f"/{slug}")} == expected
+    for name, values in run.signals.items():
+        entity = f"/signals/{name}/{slug}"
+        if entity not in expected:
+            continue
+        t, v = entities[entity]
+        assert len(t) == run.rows == len(values)
+        np.testing.assert_array_equal(t, t_ns)
+        np.testing.assert_array_equal(v, values.reshape(len(values), -1))
+        names = static[entity]["SeriesLines:names"]
+        assert all(n.startswith(label) for n in names)
+        assert len(names) == v.shape[1]
+    (text,) = static[f"/scenario/{slug}"]["TextDocument:text"]
+    assert f"**status:** {run.status}" in text and "rms_error" in text
+    assert run.scenario_text.splitlines()[0] in text
+
+
+def test_run_rrd_matches_results_file(cli, tmp_path):
+    from frictionlab import load_run
+
+    out, rrd = tmp_path / "paper.h5", tmp_path / "paper.rrd"
+    result = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd, "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["output"] == str(out)
+    run = load_run(out)
+    entities, static = read_rrd(rrd)
+    check_matches(entities, static, run, "paper-adaptive", "paper adaptive")
+    assert entities["/signals/weights/paper-adaptive"][1].shape[1] == 5
+    assert {"/signals/estimator/theta/paper-adaptive", "/signals/estimator/epsilon/paper-adaptive",
+            "/signals/estimator/filter_error/paper-adaptive"} <= set(entities)
+    views = blueprint_names(rrd)
+    for title in ("position: y, y_d", "velocity: v, v_hat", "control: u", "friction: F, F_hat",
+                  "adaptive weights: k_hat", "estimator: theta_T", "paper adaptive"):
+        assert title in views
+    assert not list(tmp_path.glob(".*.part"))
+    again = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "b.h5", "--rrd", rrd)
+    assert again.exit_code == 2 and "exists; pass --force" in again.stderr
+
+
+def test_view_overlays_runs_in_one_recording(cli, tmp_path):
+    from frictionlab import load_run
+
+    a, b, rrd = tmp_path / "a.h5", tmp_path / "b.h5", tmp_path / "ab.rrd"
+    assert cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", a, "--quiet").exit_code == 0
+    assert cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", b, "--quiet").exit_code == 0
+    result = cli("view", a, b, a, "--rrd", rrd)
+    assert result.exit_code == 0, result.output
+    entities, static = read_rrd(rrd)
+    run_a, run_b = load_run(a), load_run(b)
+    check_matches(entities, static, run_a, "paper-adaptive", "paper adaptive")
+    check_matches(entities, static, run_b, "full-state-true", "full-state true")
+    check_matches(entities, static, run_a, "paper-adaptive-2", "paper adaptive #2")
+    assert {"paper adaptive", "full-state true", "paper adaptive #2"} <= set(blueprint_names(rrd))
+
+
+def test_labels_are_unique():
+    from frictionlab.viewer import labels
+
+    scs = [{"name": "paper", "estimator": {"kind": "adaptive"}}] * 3 + \
+          [{"name": "a b/c", "estimator": {"kind": "true"}}]
+    assert labels(scs) == [("paper adaptive", "paper-adaptive"), ("paper adaptive #2", "paper-adaptive-2"),
+                           ("paper adaptive #3", "paper-adaptive-3"), ("a b/c true", "a-b-c-true")]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display check is Linux's")
+@pytest.mark.parametrize("command", ["run", "view"])
+def test_no_display_is_one_line_and_exit_2(cli, tmp_path, monkeypatch, command):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    out = tmp_path / "r.h5"
+    if command == "view":
+        assert cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+        result = cli("view", out)
+    else:
+        result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no display" in lines[0] and "--rrd" in lines[0], result.stderr
+    assert "Traceback" not in result.output
+    assert out.exists() == (command == "view")  # run fails before simulating
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_connect_to_no_viewer_fails_before_simulating(cli, tmp_path):
+    out = tmp_path / "r.h5"
+    start = time.perf_counter()
+    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out,
+                 "--rerun-connect", f"rerun+http://127.0.0.1:{free_port()}/proxy")
+    assert time.perf_counter() - start < 5
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no Rerun viewer at" in lines[0], result.stderr
+    assert not out.exists()
+
+
+@pytest.fixture
+def grpc_server():
+    """A headless Rerun gRPC server on a free port: (url, process)."""
+    from frictionlab.viewer import _viewer_executable
+
+    exe = _viewer_executable()
+    if exe is None:
+        pytest.skip("no viewer binary in the rerun-sdk wheel")
+    port = free_port()
+    proc = subprocess.Popen([exe, "--serve-grpc", "--port", str(port), "--bind", "127.0.0.1"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 20
+    while time.time() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+            break
+        except OSError:
+            time.sleep(0.1)
+    else:
+        proc.kill()
+        pytest.skip("the gRPC server did not start")
+    yield f"rerun+http://127.0.0.1:{port}/proxy", proc
+    proc.kill()
+    proc.wait()
+
+
+def test_streams_live_to_a_running_viewer(cli, tmp_path, grpc_server):
+    url, _ = grpc_server
+    out = tmp_path / "r.h5"
+    result = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rerun-connect", url)
+    assert result.exit_code == 0, result.output
+    assert "rerun:" not in result.stderr
+    assert out.exists()
+
+
+def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypatch):
+    from frictionlab import load_run
+    from frictionlab import viewer
+
+    url, proc = grpc_server
+    monkeypatch.setattr(viewer, "VIEWER_FLUSH_SECONDS", 0.0)  # wait for the viewer at every chunk
+    monkeypatch.setattr(viewer, "LIVE_CHUNK_SECONDS", 2.0)
+    call = viewer.Live.__call__
+
+    def then_kill(self, run, first, stop):
+        call(self, run, first, stop)
+        if first == 0:
+            proc.kill()
+            proc.wait()
+
+    monkeypatch.setattr(viewer.Live, "__call__", then_kill)
+    out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
+    result = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd,
+                 "--rerun-connect", url)
+    assert result.exit_code == 0, result.output
+    lines = [line for line in result.stderr.splitlines() if line.startswith("rerun:")]
+    assert len(lines) == 1 and "viewer stopped receiving" in lines[0], result.stderr
+    run = load_run(out)
+    assert run.rows == len(run.signals["time"]) > 0
+    entities, static = read_rrd(rrd)
+    check_matches(entities, static, run, "paper-adaptive", "paper adaptive")
+
+
+def test_run_without_rerun_options_does_not_import_rerun(tmp_path):
+    code = (
+        "import sys\n"
+        "from typer.testing import CliRunner\n"
+        "from frictionlab.cli import app, register\n"
+        "register()\n"
+        f"r = CliRunner().invoke(app, ['run', {str(CONFIGS / 'full-state.yaml')!r}, "
+        f"'--set', 'simulation.duration=1', '--out', {str(tmp_path / 'r.h5')!r}, '--quiet'])\n"
+        "assert r.exit_code == 0, r.output\n"
+        "print(sorted(m for m in sys.modules if m == 'rerun' or m.startswith(('rerun.', 'rerun_'))))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+
+
+def test_compare_writes_its_runs_to_one_recording(cli, tmp_path):
+    from frictionlab import load_run
+    from frictionlab.viewer import unique
+
+    rrd = tmp_path / "cmp.rrd"
+    result = cli("compare", CONFIGS / "paper.yaml", "-e", "adaptive:gamma=1000,k=50", "-e", "true",
+                 *SHORT, "--out", tmp_path / "cmp", "--workers", 1, "--rrd", rrd, "--json")
+    assert result.exit_code == 0, result.output
+    runs = json.loads(result.stdout)["runs"]
+    assert len(runs) == 2
+    entities, static = read_rrd(rrd)
+    names = unique([f"paper {r['estimator']}" for r in runs])
+    assert names[1] == ("paper true", "paper-true")
+    for r, (label, slug) in zip(runs, names):
+        check_matches(entities, static, load_run(r["output"]), slug, label)
