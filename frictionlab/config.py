@@ -71,14 +71,19 @@ def apply_override(data: dict, assignment: str) -> Loc:
         value = yaml.safe_load(text) if text.strip() else None
     except yaml.YAMLError:
         raise UserError(f"--set {assignment}: the value is not a YAML scalar or list") from None
+    set_path(data, keys, value, f"--set {assignment}")
+    return keys
+
+
+def set_path(data: dict, keys: tuple[str, ...], value: Any, source: str) -> None:
+    """data[k0][k1]…[kn] = value, creating sections on the way; `source` names it in errors."""
     node = data
     for i, key in enumerate(keys[:-1]):
         child = node.setdefault(key, {})
         if not isinstance(child, dict):
-            raise UserError(f"--set {assignment}: {'.'.join(keys[:i + 1])} is not a section")
+            raise UserError(f"{source}: {'.'.join(keys[:i + 1])} is not a section")
         node = child
     node[keys[-1]] = value
-    return keys
 
 
 def _model_at(root: type[BaseModel], loc: Loc, data: Any) -> type[BaseModel] | None:
@@ -164,15 +169,20 @@ def validate(data: dict, where: str, lines: dict[Loc, int] | None = None,
     return validate_model(Scenario, data, where, lines, overrides)
 
 
+def read_text(path: Path, what: str) -> str:
+    """The text of `path`; a missing or unreadable file is a one-line UserError naming `what`."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserError(f"{path}: no such {what}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise UserError(f"{path}: cannot read {what} ({err.__class__.__name__}: {err})") from None
+
+
 def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     """Read, override and validate a scenario file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such scenario file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise UserError(f"{path}: cannot read scenario file ({err.__class__.__name__}: {err})") from None
+    text = read_text(path, "scenario file")
     data, lines = parse_yaml(text, str(path))
     applied = {}
     for assignment in overrides:

@@ -143,11 +143,8 @@ def signal_from_text(text: str, where: str) -> SignalSpec:
 
 def load_signal(path: str | Path) -> tuple[SignalSpec, str]:
     """The validated spec in `path` and its text."""
+    from frictionlab.config import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such signal spec") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise UserError(f"{path}: cannot read ({err.__class__.__name__}: {err})") from None
+    text = read_text(path, "signal spec")
     return signal_from_text(text, str(path)), text

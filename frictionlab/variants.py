@@ -50,16 +50,11 @@ class Variant:
 
     def section(self) -> dict:
         """The estimator section {kind: …, **fields}, dotted keys nested."""
+        from frictionlab.config import set_path
+
         data: dict = {"kind": self.kind}
         for dotted, value in self.params.items():
-            node = data
-            keys = dotted.split(".")
-            for key in keys[:-1]:
-                child = node.setdefault(key, {})
-                if not isinstance(child, dict):
-                    raise UserError(f"{self.option}: {key} is both a value and a section")
-                node = child
-            node[keys[-1]] = value
+            set_path(data, tuple(dotted.split(".")), value, self.option)
         return data
 
 
