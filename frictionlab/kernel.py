@@ -122,7 +122,7 @@ def _module_file(name: str) -> Path:
     return Path(spec.origin)
 
 
-def _digest(modules: tuple[str, ...]) -> str:
+def source_digest(modules: tuple[str, ...]) -> str:
     """Hash of every source the kernel can reach: the blocks, their packages' helpers, the core."""
     package = Path(frictionlab.__file__).parent
     files = {package / f"{name}.py" for name in CORE_SOURCES}
@@ -150,23 +150,27 @@ def _write_once(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-@lru_cache(maxsize=None)
-def kernel_module(reference: str, estimator: str, controller: str, integrator: str) -> ModuleType:
-    """The generated module for one combination of block modules (imported once per process)."""
-    modules = (reference, estimator, controller, integrator)
-    digest = _digest(modules)
-    slug = "_".join(re.sub(r"\W", "", m.rsplit(".", 1)[-1]) for m in modules)
-    name = f"kernel_{slug}_{digest}"
+def load_generated(name: str, text: str) -> ModuleType:
+    """Import the generated module `name` with source `text` from `cache_dir()/kernels`, writing
+    it first if it is not there (its name carries the hash of what it depends on)."""
     path = cache_dir() / "kernels" / f"{name}.py"
-    combo = ", ".join(modules)
-    _write_once(path, HEADER.format(combo=combo, digest=digest, reference=reference,
-                                    estimator=estimator, controller=controller,
-                                    integrator=integrator) + LOOP)
+    _write_once(path, text)
     spec = importlib.util.spec_from_file_location(f"frictionlab_kernels.{name}", path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     return module
+
+
+@lru_cache(maxsize=None)
+def kernel_module(reference: str, estimator: str, controller: str, integrator: str) -> ModuleType:
+    """The generated module for one combination of block modules (imported once per process)."""
+    modules = (reference, estimator, controller, integrator)
+    digest = source_digest(modules)
+    slug = "_".join(re.sub(r"\W", "", m.rsplit(".", 1)[-1]) for m in modules)
+    header = HEADER.format(combo=", ".join(modules), digest=digest, reference=reference,
+                           estimator=estimator, controller=controller, integrator=integrator)
+    return load_generated(f"kernel_{slug}_{digest}", header + LOOP)
 
 
 def is_cached(module: ModuleType) -> bool:
