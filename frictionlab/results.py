@@ -121,10 +121,16 @@ def default_path(name: str, folder: str | Path = "runs") -> Path:
 
 def check_writable(path: Path, force: bool) -> None:
     """Fail before simulating if the result could not be saved under `path`."""
+    path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{path}: is a directory; give a file name for the results")
     if path.exists() and not force:
         raise UserError(f"{path}: exists; pass --force to overwrite it")
-    if path.exists() and path.is_dir():
-        raise UserError(f"{path}: is a directory")
+    folder = next((p for p in (path.parent, *path.parent.parents) if p.exists()), Path("."))
+    if not folder.is_dir():
+        raise UserError(f"{path}: cannot create the folder: {folder} is a file")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UserError(f"{path}: cannot write in {folder} (permission denied)")
 
 
 def _remove_stale_parts(folder: Path) -> None:
@@ -146,11 +152,11 @@ def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bo
     import h5py
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     check_writable(path, force)
-    _remove_stale_parts(path.parent)
     tmp = path.parent / f".{path.name}.{os.getpid()}.part"
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _remove_stale_parts(path.parent)
         with h5py.File(tmp, "w") as f:
             write(f)
         umask = os.umask(0)
@@ -165,6 +171,9 @@ def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bo
                 raise UserError(f"{path}: exists; pass --force to overwrite it") from None
             except OSError:  # no hard links here: the check above is the guard
                 os.replace(tmp, path)
+    except OSError as err:  # disk full, permissions changed under us, …: one line, no traceback
+        raise UserError(f"{path}: cannot write the results ({err.__class__.__name__}: "
+                        f"{_first_line(err)})") from None
     finally:
         tmp.unlink(missing_ok=True)
     return path
@@ -202,6 +211,11 @@ def _write(f, run: Run, compression: str | None) -> None:
     metrics.attrs.update({k: np.float64(v) for k, v in run.metrics.items()})
 
 
+def _first_line(err: Exception) -> str:
+    """HDF5 errors span lines; the first one says what went wrong."""
+    return (str(err).strip().splitlines() or [""])[0].rstrip(" (,")
+
+
 def _ordered(metrics: dict[str, float]) -> dict[str, float]:
     """Metrics in the order of simulation.md (HDF5 lists attributes alphabetically)."""
     from frictionlab.metrics import UNITS
@@ -217,6 +231,8 @@ def load_run(path: str | Path) -> Run:
     path = Path(path)
     if not path.exists():
         raise UserError(f"{path}: no such results file")
+    if path.is_dir():
+        raise UserError(f"{path}: is a directory, not a results file")
     try:
         with h5py.File(path, "r") as f:
             if f.attrs.get("format") != FORMAT:
@@ -243,5 +259,6 @@ def load_run(path: str | Path) -> Run:
     except UserError:
         raise
     except (OSError, KeyError, ValueError, TypeError) as err:
-        raise UserError(f"{path}: unreadable results file ({err.__class__.__name__}: {err})") from None
+        raise UserError(f"{path}: unreadable results file ({err.__class__.__name__}: "
+                        f"{_first_line(err)})") from None
     return run

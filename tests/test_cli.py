@@ -140,6 +140,17 @@ def test_missing_and_unreadable_files(tmp_path):
     with h5py.File(other, "w") as f:
         f["x"] = np.zeros(3)
     assert "not a frictionlab results file" in one_error_line(invoke("show", other))
+    assert "is a directory" in one_error_line(invoke("show", tmp_path))
+
+
+def test_unwritable_outputs_fail_before_simulating(tmp_path):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    line = one_error_line(invoke("run", PAPER, *SHORT, "--out", a_file / "x.h5"))
+    assert line == f"error: {a_file / 'x.h5'}: cannot create the folder: {a_file} is a file"
+    line = one_error_line(invoke("run", PAPER, *SHORT, "--out", tmp_path))
+    assert "is a directory; give a file name" in line
+    assert invoke("run", PAPER, *SHORT, "--quiet", "--out", tmp_path / "new" / "deep" / "r.h5").exit_code == 0
 
 
 def test_show_reads_back_what_run_wrote(tmp_path):
