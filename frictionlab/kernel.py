@@ -30,7 +30,9 @@ CORE_COLUMNS = ("time", "position", "position_measured", "position_ref", "veloci
 # Accumulators of the metrics over every simulated sample.
 ACCUMULATORS = ("sum_e2", "max_abs_e", "sum_e2_steady", "n_steady", "sum_dv2", "sum_df2",
                 "sum_u2", "sum_abs_du", "u_prev")
-STATUS = {0: "ok", 1: "diverged"}
+STATUS = {0: "ok", 1: "diverged", 2: "diverged"}
+REASONS = {0: "", 1: "a plant or controller state, or the force, became non-finite",
+           2: "|y| exceeded simulation.divergence_limit"}
 
 LOOP = '''
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -84,8 +86,11 @@ def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
         finite = np.isfinite(y) and np.isfinite(v) and np.isfinite(z) and np.isfinite(u)
         for j in range(n_ctl_s):
             finite = finite and np.isfinite(ctl_s[j])
-        if not finite or abs(y) > limit:
+        if not finite:
             status = 1
+            break
+        if abs(y) > limit:
+            status = 2
             break
     x[0], x[1], x[2] = y, v, z
     acc[0], acc[1], acc[2], acc[3] = sum_e2, max_e, sum_e2_steady, n_steady

@@ -52,6 +52,7 @@ class Run:
     scenario_text: str
     status: str = "running"
     diverged_at: float = math.nan
+    diverged_reason: str = ""
     samples: int = 0
     wall_time: float = math.nan
     metrics: dict[str, float] = field(default_factory=dict)
@@ -104,6 +105,7 @@ class Run:
         """Status, divergence time, metrics and path: what `--json` prints."""
         clean = lambda x: None if isinstance(x, float) and math.isnan(x) else x  # noqa: E731
         return {"status": self.status, "diverged_at": clean(self.diverged_at),
+                "diverged_reason": self.diverged_reason or None,
                 "samples": self.samples, "metrics": {k: clean(v) for k, v in self.metrics.items()},
                 "output": str(self.path) if self.path else None}
 
@@ -192,7 +194,8 @@ def _write(f, run: Run, compression: str | None) -> None:
         "frictionlab_version": versions()["frictionlab"],
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "scenario": text, "scenario_sha256": hashlib.sha256(text.encode()).hexdigest(),
-        "status": run.status, "diverged_at": float(run.diverged_at), "samples": int(run.samples),
+        "status": run.status, "diverged_at": float(run.diverged_at),
+        "diverged_reason": run.diverged_reason, "samples": int(run.samples),
         "wall_time": float(run.wall_time), "versions": json.dumps(versions()),
     })
     opts = {"compression": compression, "shuffle": True} if compression else {}
@@ -243,6 +246,7 @@ def load_run(path: str | Path) -> Run:
                                 f"reads ({FORMAT_VERSION}); upgrade frictionlab")
             run = Run(scenario_text=str(f.attrs["scenario"]), status=str(f.attrs["status"]),
                       diverged_at=float(f.attrs["diverged_at"]), samples=int(f.attrs["samples"]),
+                      diverged_reason=str(f.attrs.get("diverged_reason", "")),
                       wall_time=float(f.attrs["wall_time"]), path=path,
                       metrics=_ordered({k: float(v) for k, v in f["metrics"].attrs.items()}),
                       attrs={k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()})

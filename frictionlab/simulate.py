@@ -103,4 +103,5 @@ def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnCh
             on_chunk(run, first_row, run.rows)
     run.finish(kernel.STATUS[int(status)], done, (done * ts) if status else math.nan,
                from_accumulators(args[-1], done, ts, x), time.perf_counter() - start)
+    run.diverged_reason = kernel.REASONS[int(status)]
     return run

@@ -64,6 +64,17 @@ def test_published_filter_gains_diverge_and_keep_their_data():
     assert all(len(x) == rows for x in run.signals.values())
     assert np.all(np.isfinite(run.signals["position"][: rows - 1]))
     assert math.isnan(run.metrics["rms_error_steady"])  # never reached t = 100 s
+    assert run.diverged_reason == "|y| exceeded simulation.divergence_limit"
+    assert abs(run.signals["position"][-1]) < 1e6 < abs(run.metrics["final_position"])
+
+
+def test_divergence_by_overflow_is_told_apart():
+    """With no position limit the same run goes on until a state overflows."""
+    limited = simulate(scenario("paper", "simulation.duration=10"))
+    unlimited = simulate(scenario("paper", "simulation.duration=10",
+                                  "simulation.divergence_limit=1e300"))
+    assert unlimited.status == "diverged" and unlimited.diverged_at >= limited.diverged_at
+    assert "non-finite" in unlimited.diverged_reason
 
 
 def test_metrics_equal_numpy_over_every_sample():

@@ -21,6 +21,8 @@ def format_metrics(run) -> str:
     if run.diverged:
         head += f" at t = {run.diverged_at:g} s"
     lines = [head + f"  ({run.samples} samples, {run.wall_time:.3f} s wall)"]
+    if run.diverged and run.diverged_reason:
+        lines.append(f"  ({run.diverged_reason}; the samples up to then are kept)")
     for key, value in run.metrics.items():
         lines.append(f"  {key:<20} {value:>12.6g} {UNITS.get(key, '')}")
     return "\n".join(lines)
