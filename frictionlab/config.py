@@ -132,6 +132,8 @@ def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
         return loc, f"expected {expected} (got {got!r})"
     if kind == "string_pattern_mismatch":
         return loc, f"must match {ctx.get('pattern')} (got {got!r})"
+    if kind in ("literal_error", "enum"):
+        return loc, f"must be {ctx.get('expected')} (got {got!r})"
     if kind == "too_short":
         return loc, f"needs at least {ctx.get('min_length')} item(s) (got {got!r})"
     message = err["msg"].removeprefix("Value error, ")
