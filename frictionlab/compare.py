@@ -20,12 +20,12 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from datetime import datetime
 from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
 
+from frictionlab.results import null_if_nan as _clean, stamped_path
 from frictionlab.scenario import Scenario
 from frictionlab.variants import Variant, parse_variants, with_variant
 
@@ -113,10 +113,6 @@ class Comparison:
                 "runs": [r.summary() for r in self.runs]}
 
 
-def _clean(x):
-    return None if isinstance(x, float) and math.isnan(x) else x
-
-
 def _mean_std(values: Iterable[float]) -> tuple[float, float]:
     a = np.asarray([v for v in values if not math.isnan(v)], dtype=float)
     if a.size == 0:
@@ -126,12 +122,7 @@ def _mean_std(values: Iterable[float]) -> tuple[float, float]:
 
 def default_folder(name: str, root: str | Path = "runs") -> Path:
     """runs/compare-<name>-<YYYYMMDD-HHMMSS>/, with -2, -3 … when that folder exists."""
-    base = Path(root) / f"compare-{name}-{datetime.now():%Y%m%d-%H%M%S}"
-    folder, i = base, 1
-    while folder.exists():
-        i += 1
-        folder = Path(f"{base}-{i}")
-    return folder
+    return stamped_path(f"compare-{name}", root, suffix="")
 
 
 def seed_list(scenario: Scenario, seeds: int) -> list[int | None]:

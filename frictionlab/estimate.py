@@ -70,7 +70,8 @@ class Estimate:
     not_finite_from: float | None = None   # first t with a non-finite v̂; None: all finite
 
     def summary(self) -> dict:
-        clean = lambda x: None if isinstance(x, float) and math.isnan(x) else x  # noqa: E731
+        from frictionlab.results import null_if_nan as clean
+
         return {"estimator": self.variant.label, "kind": self.variant.kind,
                 "parameters": self.parameters, "not_finite_from": self.not_finite_from,
                 "metrics": {k: clean(v) for k, v in self.metrics.items()}}

@@ -103,22 +103,31 @@ class Run:
 
     def summary(self) -> dict:
         """Status, divergence time, metrics and path: what `--json` prints."""
-        clean = lambda x: None if isinstance(x, float) and math.isnan(x) else x  # noqa: E731
+        clean = null_if_nan
         return {"status": self.status, "diverged_at": clean(self.diverged_at),
                 "diverged_reason": self.diverged_reason or None,
                 "samples": self.samples, "metrics": {k: clean(v) for k, v in self.metrics.items()},
                 "output": str(self.path) if self.path else None}
 
 
-def default_path(name: str, folder: str | Path = "runs") -> Path:
-    """runs/<name>-<YYYYMMDD-HHMMSS>.h5, with -2, -3 … when that name is taken."""
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    base = Path(folder) / f"{name}-{stamp}"
-    path, i = base.with_suffix(".h5"), 1
+def stamped_path(name: str, folder: str | Path = "runs", suffix: str = ".h5") -> Path:
+    """<folder>/<name>-<YYYYMMDD-HHMMSS><suffix>, with -2, -3 … when that name is taken."""
+    base = f"{name}-{datetime.now():%Y%m%d-%H%M%S}"
+    path, i = Path(folder) / f"{base}{suffix}", 1
     while path.exists():
         i += 1
-        path = Path(f"{base}-{i}.h5")
+        path = Path(folder) / f"{base}-{i}{suffix}"
     return path
+
+
+def default_path(name: str, folder: str | Path = "runs") -> Path:
+    """The default results file of a run: runs/<name>-<YYYYMMDD-HHMMSS>.h5, never taken."""
+    return stamped_path(name, folder)
+
+
+def null_if_nan(x):
+    """NaN → None, for JSON (which has no NaN)."""
+    return None if isinstance(x, float) and math.isnan(x) else x
 
 
 def check_writable(path: Path, force: bool) -> None:

@@ -101,6 +101,8 @@ def test_default_names_never_collide(tmp_path):
     first.write_bytes(b"")
     second = results.default_path("paper", tmp_path)
     assert second != first and second.name.startswith("paper-") and second.suffix == ".h5"
+    dotted = results.default_path("paper.v2", tmp_path)  # names may hold dots
+    assert dotted.name.startswith("paper.v2-") and dotted.name.endswith(".h5")
 
 
 def test_newer_format_is_refused(tmp_path, saved):
