@@ -40,6 +40,17 @@ def err(message: str) -> None:
     typer.echo(message, err=True)
 
 
+def table(head: list[str], body: list[list[str]], left: tuple[int, ...] = (0,)) -> str:
+    """A plain-text table: columns in `left` aligned left, the others (numbers) right."""
+    widths = [max(len(r[i]) for r in [head] + body) for i in range(len(head))]
+
+    def line(row):
+        return "  ".join(c.ljust(w) if i in left else c.rjust(w)
+                         for i, (c, w) in enumerate(zip(row, widths))).rstrip()
+
+    return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in body])
+
+
 _registered = False
 
 

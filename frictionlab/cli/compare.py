@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from frictionlab.cli import err, user_errors
+from frictionlab.cli import err, table, user_errors
 from frictionlab.cli.run import SET_HELP
 
 ESTIMATOR_HELP = ("Estimator variant KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50 (repeatable). "
@@ -32,10 +32,7 @@ def format_table(comparison) -> str:
     head = ["estimator", "status", "diverged_at [s]"] + [f"{c} [{UNITS[c]}]" for c in COLUMNS]
     body = [[row.variant.label, row.status, _cell(*row.stats("diverged_at"))]
             + [_cell(*row.stats(c)) for c in COLUMNS] for row in comparison.rows]
-    widths = [max(len(r[i]) for r in [head] + body) for i in range(len(head))]
-    fmt = lambda r: "  ".join(c.ljust(w) if i < 2 else c.rjust(w)  # noqa: E731
-                              for i, (c, w) in enumerate(zip(r, widths))).rstrip()
-    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(r) for r in body])
+    return table(head, body, left=(0, 1))
 
 
 def register(app: typer.Typer) -> None:

@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from frictionlab.cli import user_errors
+from frictionlab.cli import table, user_errors
 from frictionlab.cli.compare import ESTIMATOR_HELP
 
 
@@ -24,10 +24,7 @@ def format_table(result) -> str:
         m = e.metrics
         note = "" if e.not_finite_from is None else f"not finite from t = {e.not_finite_from:g} s"
         body.append([e.variant.label, _num(m["rms_error"]), _num(m["max_error"]), _num(m["lag"]), note])
-    widths = [max(len(r[i]) for r in [head] + body) for i in range(len(head))]
-    fmt = lambda r: "  ".join(c.ljust(w) if i in (0, 4) else c.rjust(w)  # noqa: E731
-                              for i, (c, w) in enumerate(zip(r, widths))).rstrip()
-    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(r) for r in body])
+    return table(head, body, left=(0, 4))
 
 
 def register(app: typer.Typer) -> None:
