@@ -8,7 +8,9 @@ samples), at full rate (output.every = 1) and thinned (every = 10). For each:
   (send_s: the send_columns calls; flush_s: rerun encoding and writing what was sent);
 - live_s: `simulate` with the run streamed in chunks of LIVE_CHUNK_SECONDS to an .rrd (as
   `run --rerun --rrd` does), until the file is complete; live_rrd_bytes: that file's size;
-- rrd_bytes: the size of the .rrd of `run --rrd` / `view --rrd` (the log_s file).
+- rrd_bytes: the size of the .rrd of `run --rrd` / `view --rrd` (the log_s file);
+- log_over_simulate: log_s / simulate_s, and the same of the medians (the machine's noise shows in
+  their difference).
 
     python benchmarks/rerun.py [--repeat N]
 
@@ -21,6 +23,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import sys
 import tempfile
 import time
@@ -86,6 +89,10 @@ def main() -> None:
             best["live_s"] = min(r["live_s"] for r in trials)
             best["simulate_s"] = min(r["simulate_s"] for r in trials)
             best["loop_s"] = min(r["loop_s"] for r in trials)
+            best["log_median_s"] = statistics.median(r["log_s"] for r in trials)
+            best["simulate_median_s"] = statistics.median(r["simulate_s"] for r in trials)
+            best["log_over_simulate"] = round(best["log_s"] / best["simulate_s"], 3)
+            best["log_over_simulate_median"] = round(best["log_median_s"] / best["simulate_median_s"], 3)
             out["results"].append(best)
     print(json.dumps(out, indent=2))
 

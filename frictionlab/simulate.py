@@ -79,7 +79,8 @@ def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnCh
     signals = CORE_SIGNALS + est_signals + tuple(ctl.signals())
     n_est = sum(s.width for s in est_signals)
     n_ctl = sum(s.width for s in ctl.signals())
-    rec = np.full((-(-n // every), len(CORE_SIGNALS) + n_est + n_ctl), np.nan)
+    # column-major: each signal is contiguous (written to HDF5 and Rerun without a copy)
+    rec = np.full((-(-n // every), len(CORE_SIGNALS) + n_est + n_ctl), np.nan, order="F")
     init = scenario.plant.initial
     x = np.array([init.position, init.velocity, init.bristle])
     est_s = np.array(est.initial_state(scenario), dtype=np.float64)

@@ -1,12 +1,20 @@
 """Runs in the Rerun viewer (rerun-sdk 0.41): entity layout, styles, blueprint, streams.
 
-Layout, signal first so that one view overlays every run: the results-file signal `/signals/<name>`
-of the run labelled `<run>` is the entity `/signals/<name>/<run>` (scalars on the duration timeline
-`time` [s]; `weights` has n columns), and `/scenario/<run>` is a markdown text (scenario, status,
-metrics). A run's label is its scenario name and estimator kind ("paper adaptive"), with " #2", " #3"
-when equal; `<run>` is that label as a path part ("paper-adaptive-2").
+Layout, one entity per run: the run labelled `<run>` is the entity `/runs/<run>` on the duration
+timeline `time` [s]. Its one-column signals (the results file's `/signals/<name>`) are the fields of
+one struct per row, the component `frictionlab:signals` (`estimator/theta` nested as
+`estimator.theta`); a signal of n columns (`weights`) is the component `frictionlab:<name>`, n
+float64 per row. `/scenario/<run>` is a markdown text (scenario, status, metrics). A run's label is
+its scenario name and estimator kind ("paper adaptive"), with " #2", " #3" when equal; `<run>` is
+that label as a path part ("paper-adaptive-2").
 
-Rows go out column-wise (`send_columns`, one call per signal and chunk), styles once as static.
+One entity and one struct, not an entity per signal: each row of an entity carries a row id (16 B)
+and its time (8 B), and each component a list offset (4 B), so that 12 signals in 12 entities cost
+12 of each per sample. The blueprint's views draw the fields through component mappings (a
+SeriesLines visualizer per run and signal, `Scalars:scalars` sourced from `frictionlab:signals`
+with the selector `.position`), which also carry the series' names and colours.
+
+Rows go out column-wise (`send_columns`, one call per run and chunk of at most CHUNK_ROWS rows).
 rerun is imported only by the functions that log, never by `import frictionlab`.
 """
 
@@ -29,6 +37,11 @@ DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
 SPAWN_PORT = 9876
 LIVE_CHUNK_SECONDS = 5.0  # simulated time per chunk streamed to a viewer [s]
 VIEWER_FLUSH_SECONDS = 0.5  # wall time between waits for the viewer (which is how its loss shows)
+# rows per send_columns call: rerun encodes a 300,000-row chunk slower than 30 of 10,000
+# (and encodes one while the next is sent)
+CHUNK_ROWS = 10_000
+ARCHETYPE = "frictionlab"  # the components of a run's entity are "frictionlab:..."
+SIGNALS = f"{ARCHETYPE}:signals"  # its one-column signals, one struct per row
 NO_DISPLAY = ("no display to open a Rerun viewer on (DISPLAY and WAYLAND_DISPLAY are unset); "
               "save a recording with --rrd FILE and open it where there is one: rerun FILE")
 # symbol and role of each signal (the role picks the colour)
@@ -108,7 +121,7 @@ def _lighter(rgb, amount: float):
 
 
 def style(name: str, width: int, label: str, index: int, count: int):
-    """Static SeriesLines of one run's signal: names after the run, colour by role or by run."""
+    """SeriesLines of one run's signal: names after the run, colour by role or by run."""
     rr = _rerun()
     symbol, role = SERIES.get(name, (name.rsplit("/", 1)[-1], "truth"))
     if width > 1:
@@ -121,6 +134,23 @@ def style(name: str, width: int, label: str, index: int, count: int):
     else:
         colour = _lighter(PALETTE[index % len(PALETTE)], 0.45 if role == "estimate" else 0.0)
     return rr.SeriesLines(names=f"{label} {symbol}", colors=[colour])
+
+
+def entity(slug: str) -> str:
+    """The entity of the run whose path part is `slug`."""
+    return f"/runs/{slug}"
+
+
+def source(name: str, width: int) -> tuple[str, str | None]:
+    """(component, selector) of a run's signal `name` with `width` columns on its entity.
+
+    One-column signals are fields of one struct per row, `frictionlab:signals`, nested at each "/"
+    ("estimator/theta" is `.estimator.theta`); a signal of several columns, `weights`, is a
+    component of its own, `frictionlab:weights`, a list of its columns per row.
+    """
+    if width == 1:
+        return SIGNALS, "." + name.replace("/", ".")
+    return f"{ARCHETYPE}:{name}", None
 
 
 def markdown(run, label: str) -> str:
@@ -148,7 +178,7 @@ def _time_column(t: np.ndarray):
     return rr.TimeColumn("time", duration=np.round(t * 1e9).astype(np.int64).astype("timedelta64[ns]"))
 
 
-def _widths(run) -> dict[str, int]:
+def signals_of(run) -> dict[str, int]:
     """Logged signals of a run and their columns (empty ones, e.g. no weights, are left out)."""
     out = {}
     for name, values in run.signals.items():
@@ -158,29 +188,57 @@ def _widths(run) -> dict[str, int]:
     return out
 
 
-def log_style(rec, run, label: str, slug: str, index: int = 0, count: int = 1) -> None:
-    """Series names and colours of one run, logged once as static."""
-    for name, width in _widths(run).items():
-        rec.log(f"/signals/{name}/{slug}", style(name, width, label, index, count), static=True)
-
-
 def log_text(rec, run, label: str, slug: str) -> None:
     rr = _rerun()
     rec.log(f"/scenario/{slug}", rr.TextDocument(markdown(run, label), media_type=rr.MediaType.MARKDOWN),
             static=True)
 
 
-def log_rows(rec, run, slug: str, first: int = 0, stop: int | None = None) -> None:
-    """Rows [first, stop) of every signal of `run`: one send_columns call per signal."""
+def _struct(run, names: list[str], lo: int, hi: int):
+    """Rows [lo, hi) of the one-column signals `names` as a (nested) arrow StructArray."""
+    import pyarrow as pa
+
+    tree: dict = {}
+    for name in names:
+        *parents, leaf = name.split("/")
+        node = tree
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = name
+
+    def build(node):
+        # a contiguous float64 column (the kernel's record is column-major) is not copied
+        return pa.StructArray.from_arrays(
+            [build(sub) if isinstance(sub, dict) else pa.array(run.signals[sub][lo:hi])
+             for sub in node.values()], names=list(node))
+
+    return build(tree)
+
+
+def _column(component: str, values, rows: int, width: int):
+    """A ComponentColumn of `rows` rows of `width` values each (a list per row)."""
     rr = _rerun()
+    from rerun.any_value import AnyBatchValue
+
+    descriptor = rr.ComponentDescriptor(component)
+    return rr.ComponentColumn(descriptor, AnyBatchValue(descriptor, values),
+                              offsets=np.arange(0, rows * width + 1, width, dtype=np.int32))
+
+
+def log_rows(rec, run, slug: str, first: int = 0, stop: int | None = None) -> None:
+    """Rows [first, stop) of every signal of `run`, one send_columns call per CHUNK_ROWS rows."""
     stop = run.rows if stop is None else stop
-    if stop <= first:
-        return
-    time = _time_column(run.signals["time"][first:stop])
-    for name in _widths(run):
-        values = np.ascontiguousarray(run.signals[name][first:stop])
-        rec.send_columns(f"/signals/{name}/{slug}", indexes=[time],
-                         columns=rr.Scalars.columns(scalars=values))
+    widths = signals_of(run)
+    narrow = [name for name, width in widths.items() if width == 1]
+    wide = [name for name, width in widths.items() if width > 1]
+    for lo in range(first, stop, CHUNK_ROWS):
+        hi = min(lo + CHUNK_ROWS, stop)
+        columns = [_column(SIGNALS, _struct(run, narrow, lo, hi), hi - lo, 1)] if narrow else []
+        columns += [_column(source(name, widths[name])[0],
+                            np.ascontiguousarray(run.signals[name][lo:hi]).reshape(-1),
+                            hi - lo, widths[name]) for name in wide]
+        rec.send_columns(entity(slug), indexes=[_time_column(run.signals["time"][lo:hi])],
+                         columns=columns)
 
 
 def _names(runs, titles):
@@ -188,13 +246,13 @@ def _names(runs, titles):
 
 
 def log_runs(runs, rec, titles: list[str] | None = None) -> list[tuple[str, str]]:
-    """Log whole runs (e.g. loaded with `load_run`) into `rec`, overlaid; their (label, slug).
+    """Log whole runs (e.g. loaded with `load_run`) into `rec`: texts and rows; their (label, slug).
 
     `titles` name the runs instead of "<scenario name> <estimator kind>" (e.g. compare's variants).
+    The runs' series are drawn by a blueprint (`blueprint`, or `show_runs` which sends one).
     """
     names = _names(runs, titles)
-    for i, (run, (label, slug)) in enumerate(zip(runs, names)):
-        log_style(rec, run, label, slug, i, len(runs))
+    for run, (label, slug) in zip(runs, names):
         log_text(rec, run, label, slug)
         log_rows(rec, run, slug)
     return names
@@ -203,21 +261,43 @@ def log_runs(runs, rec, titles: list[str] | None = None) -> list[tuple[str, str]
 # ---------------------------------------------------------------- blueprint
 
 
-def blueprint(signals: dict[str, int], runs: list[tuple[str, str]], horizon: float | None = None):
+def blueprint(runs: list[tuple[str, str, dict[str, int]]], horizon: float | None = None):
     """The paper's figures on the left; weights, bristle, estimator internals, texts on the right.
 
-    Time axes span [0, horizon] s, so a live run fills its plots from the left. (Linking the
-    axes, `LinkToGlobal`, would override that range with the viewer's following window.)
+    `runs` are (label, slug, {signal: columns}) of the runs to draw, overlaid in every view: each
+    view has a SeriesLines visualizer per run and signal, its scalars mapped from where `source`
+    puts the signal on the run's entity, named and coloured by `style`. Time axes span [0, horizon] s, so a
+    live run fills its plots from the left. (Linking the axes, `LinkToGlobal`, would override that
+    range with the viewer's following window.)
     """
-    rrb = _rerun().blueprint
+    rr = _rerun()
+    rrb = rr.blueprint
+    from rerun.blueprint.encodings import ComponentSourceKind, VisualizerComponentMapping
+
     axis = rrb.TimeAxis(view_range=None if horizon is None else rrb.TimeRange(
         start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
         end=rrb.TimeRangeBoundary.absolute(seconds=float(horizon))))
+    signals: dict[str, int] = {}
+    for _, _, widths in runs:
+        signals.update(widths)
 
     def view(title, names):
-        present = [n for n in names if n in signals]
-        return rrb.TimeSeriesView(origin="/signals", name=title, axis_x=axis,
-                                  contents=[f"/signals/{n}/**" for n in present]) if present else None
+        overrides = {}
+        for index, (label, slug, widths) in enumerate(runs):
+            lines = []
+            for n in names:
+                if n in widths:
+                    src, selector = source(n, widths[n])
+                    lines.append(style(n, widths[n], label, index, len(runs)).visualizer(mappings=[
+                        VisualizerComponentMapping(target="Scalars:scalars",
+                                                   source_kind=ComponentSourceKind.SourceComponent,
+                                                   source_component=src, selector=selector)]))
+            if lines:
+                overrides[entity(slug)] = lines
+        if not overrides:
+            return None
+        return rrb.TimeSeriesView(origin="/runs", name=title, axis_x=axis, contents=list(overrides),
+                                  overrides=overrides)
 
     used = {n for _, names in FIGURES + SIDE for n in names}
     order = {n: i for i, n in enumerate(SERIES)}
@@ -227,7 +307,7 @@ def blueprint(signals: dict[str, int], runs: list[tuple[str, str]], horizon: flo
     others = [view(n, [n]) for n in signals if n not in used and not n.startswith("estimator/")]
     left = [v for v in (view(t, names) for t, names in FIGURES) if v is not None]
     side = [v for v in (view(t, names) for t, names in SIDE) if v is not None] + others
-    texts = [rrb.TextDocumentView(origin=f"/scenario/{slug}", name=label) for label, slug in runs]
+    texts = [rrb.TextDocumentView(origin=f"/scenario/{slug}", name=label) for label, slug, _ in runs]
     right = [rrb.Tabs(*side)] if side else []
     if internals:
         right.append(rrb.Vertical(*internals, name="estimator internals"))
@@ -400,12 +480,11 @@ def show_runs(runs, *, spawn: bool = False, connect: str | None = None, rrd=None
     The runs' (label, slug) are returned; `titles` as for `log_runs`.
     """
     names = _names(runs, titles)
-    signals: dict[str, int] = {}
-    for run in runs:
-        signals.update(_widths(run))
     horizon = max((_horizon(r) for r in runs), default=None)
+    layout = blueprint([(label, slug, signals_of(run)) for run, (label, slug) in zip(runs, names)],
+                       horizon)
     stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
-                    blueprint=blueprint(signals, names, horizon))
+                    blueprint=layout)
     stream.send(lambda rec: log_runs(runs, rec, [label for label, _ in names]))
     stream.close()
     return names
@@ -415,31 +494,36 @@ class Live:
     """`simulate(..., on_chunk=live.on_chunk, chunk_seconds=live.chunk_seconds)`, then
     `live.finish(run)`: a run streamed to a viewer as it runs, in chunks of LIVE_CHUNK_SECONDS.
 
-    For a file alone there is no chunk callback: `finish` logs the whole run (one chunk per
-    signal: a smaller .rrd, written faster, and the run's wall_time is the loop's alone).
+    For a file alone there is no chunk callback: the whole run is logged after it (in chunks of
+    CHUNK_ROWS rows: a smaller .rrd, written faster, and the run's wall_time is the loop's alone).
+    `send_rest(run)` sends the rows not sent yet, which rerun encodes in its own thread: call it
+    before writing the results file, so that the two overlap.
     """
 
     def __init__(self, scenario, *, spawn: bool = False, connect: str | None = None, rrd=None,
                  force: bool = False, notify=None):
         ((self.label, self.slug),) = labels([scenario])
         self.stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
-                             blueprint=blueprint(scenario_signals(scenario), [(self.label, self.slug)],
+                             blueprint=blueprint([(self.label, self.slug, scenario_signals(scenario))],
                                                  scenario.simulation.duration))
-        self.started = False
+        self.sent = None  # rows sent so far (None: not even the text)
         viewer = self.stream.viewer is not None
         self.on_chunk = self if viewer else None
         self.chunk_seconds = LIVE_CHUNK_SECONDS if viewer else None
 
     def __call__(self, run, first: int, stop: int) -> None:
-        if not self.started:
-            self.started = True
-            self.stream.send(log_style, run, self.label, self.slug)
+        if self.sent is None:
             self.stream.send(log_text, run, self.label, self.slug)
         self.stream.send(log_rows, run, self.slug, first, stop)
+        self.sent = stop
+
+    def send_rest(self, run) -> None:
+        """The rows of `run` not sent yet."""
+        if self.sent is None or self.sent < run.rows:
+            self(run, self.sent or 0, run.rows)
 
     def finish(self, run) -> None:
         """The rows not sent yet, the final text (status, metrics, results file); close."""
-        if not self.started:
-            self(run, 0, run.rows)
+        self.send_rest(run)
         self.stream.send(log_text, run, self.label, self.slug)
         self.stream.close()

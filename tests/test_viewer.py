@@ -30,8 +30,8 @@ def cli():
 
 
 def read_rrd(path):
-    """{entity: (time [ns], values (rows, columns))} of the temporal chunks, and the static data:
-    {entity: {column: value}}, the row with the latest row id winning (as in the viewer)."""
+    """{entity: {component: (time [ns], values (rows, columns))}} of the temporal chunks, and the
+    static data: {entity: {column: value}}, the row with the latest row id winning (as in the viewer)."""
     from rerun.chunk import RrdReader
 
     temporal, static, latest = {}, {}, {}
@@ -43,50 +43,91 @@ def read_rrd(path):
                 row_id = row.pop("rerun.controls.RowId")
                 if chunk.entity_path not in latest or row_id > latest[chunk.entity_path]:
                     latest[chunk.entity_path], static[chunk.entity_path] = row_id, row
-        elif "Scalars:scalars" in batch.schema.names:
+        elif "time" in batch.schema.names:
             t = batch.column("time").cast("int64").to_numpy()
-            v = np.array(batch.column("Scalars:scalars").to_pylist(), dtype=float)
-            temporal.setdefault(chunk.entity_path, []).append((t, v))
+            for column in batch.schema.names:
+                if column == "frictionlab:signals":  # one struct per row: its fields, nested at "/"
+                    rows = batch.column(column)
+                    assert rows.value_lengths().to_pylist() == [1] * len(t)
+                    for name, values in struct_fields(rows.flatten()):
+                        temporal.setdefault(chunk.entity_path, {}).setdefault(name, []).append(
+                            (t, values.to_numpy(zero_copy_only=False).reshape(-1, 1)))
+                elif column.startswith("frictionlab:"):
+                    v = np.array(batch.column(column).to_pylist(), dtype=float)
+                    temporal.setdefault(chunk.entity_path, {}).setdefault(
+                        column.split(":", 1)[1], []).append((t, v))
     out = {}
-    for entity, parts in temporal.items():
-        t = np.concatenate([p[0] for p in parts])
-        v = np.concatenate([p[1] for p in parts])
-        order = np.argsort(t, kind="stable")
-        out[entity] = (t[order], v[order])
+    for entity, components in temporal.items():
+        for name, parts in components.items():
+            t = np.concatenate([p[0] for p in parts])
+            v = np.concatenate([p[1] for p in parts])
+            order = np.argsort(t, kind="stable")
+            out.setdefault(entity, {})[name] = (t[order], v[order])
     return out, static
 
 
-def blueprint_names(path):
+def struct_fields(array, prefix=""):
+    """(signal name, values) of the leaves of an arrow StructArray, names joined with "/"."""
+    for i in range(array.type.num_fields):
+        name, child = prefix + array.type.field(i).name, array.field(i)
+        if hasattr(child.type, "num_fields") and child.type.num_fields:
+            yield from struct_fields(child, name + "/")
+        else:
+            yield name, child
+
+
+def read_blueprint(path):
+    """The view names of the recording's blueprint, and its series: {(entity, signal): [names]},
+    a list of names per SeriesLines visualizer whose scalars are mapped from the signal."""
     from rerun.chunk import RrdReader
 
     reader = RrdReader(path)
     (store,) = reader.blueprints()
-    names = []
+    views, visualizers = [], {}
     for chunk in reader.stream(store=store):
         batch = chunk.to_record_batch()
         for col in batch.schema.names:
             if col.endswith("display_name"):
-                names += [x[0] for x in batch.column(col).to_pylist() if x]
-    return names
-
-
-def check_matches(entities, static, run, slug, label):
-    """Every signal of `run` is /signals/<name>/<slug>: same rows, same times, same values."""
-    t_ns = np.round(run.signals["time"] * 1e9).astype(np.int64)
-    expected = {f"/signals/{name}/{slug}" for name, v in run.signals.items()
-                if name != "time" and (v.ndim == 1 or v.shape[1] > 0)}
-    assert {e for e in entities if e.endswith(f"/{slug}")} == expected
-    for name, values in run.signals.items():
-        entity = f"/signals/{name}/{slug}"
-        if entity not in expected:
+                views += [x[0] for x in batch.column(col).to_pylist() if x]
+            elif col in ("SeriesLines:names", "VisualizerInstruction:component_map"):
+                visualizers.setdefault(chunk.entity_path, {})[col] = batch.column(col).to_pylist()[-1]
+    series = {}
+    for path_, parts in visualizers.items():
+        if "/ViewContents/overrides/" not in path_:
             continue
-        t, v = entities[entity]
+        target = "/" + path_.split("/ViewContents/overrides/", 1)[1].rsplit("/visualizers/", 1)[0]
+        (mapping,) = [m for m in parts["VisualizerInstruction:component_map"]
+                      if m["target"] == "Scalars:scalars"]
+        assert mapping["source_kind"] == 1  # SourceComponent
+        if mapping["source_component"] == "frictionlab:signals":
+            signal = mapping["selector"].lstrip(".").replace(".", "/")
+        else:
+            assert not mapping["selector"]
+            signal = mapping["source_component"].split(":", 1)[1]
+        series.setdefault((target, signal), []).append(parts["SeriesLines:names"])
+    return views, series
+
+
+def check_matches(entities, static, run, slug, label, series=None):
+    """Every signal of `run` is on /runs/<slug> (a field of frictionlab:signals, or the component
+    frictionlab:<name>): same rows, same times, same values; in `series` (of read_blueprint),
+    each is drawn named after `label`."""
+    t_ns = np.round(run.signals["time"] * 1e9).astype(np.int64)
+    widths = {name: 1 if v.ndim == 1 else v.shape[1] for name, v in run.signals.items() if name != "time"}
+    expected = {name for name, w in widths.items() if w > 0}
+    components = entities[f"/runs/{slug}"]
+    assert set(components) == expected
+    for name, values in run.signals.items():
+        if name not in expected:
+            continue
+        t, v = components[name]
         assert len(t) == run.rows == len(values)
         np.testing.assert_array_equal(t, t_ns)
         np.testing.assert_array_equal(v, values.reshape(len(values), -1))
-        names = static[entity]["SeriesLines:names"]
-        assert all(n.startswith(label) for n in names)
-        assert len(names) == v.shape[1]
+        if series is not None:
+            drawn = series[(f"/runs/{slug}", name)]
+            for names in drawn:
+                assert len(names) == widths[name] and all(n.startswith(label + " ") for n in names)
     (text,) = static[f"/scenario/{slug}"]["TextDocument:text"]
     assert f"**status:** {run.status}" in text and "rms_error" in text
     assert run.scenario_text.splitlines()[0] in text
@@ -101,14 +142,19 @@ def test_run_rrd_matches_results_file(cli, tmp_path):
     assert json.loads(result.stdout)["output"] == str(out)
     run = load_run(out)
     entities, static = read_rrd(rrd)
-    check_matches(entities, static, run, "paper-adaptive", "paper adaptive")
-    assert entities["/signals/weights/paper-adaptive"][1].shape[1] == 5
-    assert {"/signals/estimator/theta/paper-adaptive", "/signals/estimator/epsilon/paper-adaptive",
-            "/signals/estimator/filter_error/paper-adaptive"} <= set(entities)
-    views = blueprint_names(rrd)
+    views, series = read_blueprint(rrd)
+    check_matches(entities, static, run, "paper-adaptive", "paper adaptive", series)
+    components = entities["/runs/paper-adaptive"]
+    assert components["weights"][1].shape[1] == 5
+    assert {"estimator/theta", "estimator/epsilon", "estimator/filter_error"} <= set(components)
     for title in ("position: y, y_d", "velocity: v, v_hat", "control: u", "friction: F, F_hat",
                   "adaptive weights: k_hat", "estimator: theta_T", "paper adaptive"):
         assert title in views
+    # the paper's figures: y with y_d, v with v_hat, F with F_hat, each once
+    assert series[("/runs/paper-adaptive", "position")] == [["paper adaptive y"]]
+    assert series[("/runs/paper-adaptive", "velocity_estimate")] == [["paper adaptive v_hat"]]
+    assert series[("/runs/paper-adaptive", "friction_estimate")] == [["paper adaptive F_hat"]]
+    assert series[("/runs/paper-adaptive", "estimator/theta")] == [["paper adaptive theta_T"]]
     assert not list(tmp_path.glob(".*.part"))
     again = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "b.h5", "--rrd", rrd)
     assert again.exit_code == 2 and "exists; pass --force" in again.stderr
@@ -123,11 +169,13 @@ def test_view_overlays_runs_in_one_recording(cli, tmp_path):
     result = cli("view", a, b, a, "--rrd", rrd)
     assert result.exit_code == 0, result.output
     entities, static = read_rrd(rrd)
+    views, series = read_blueprint(rrd)
     run_a, run_b = load_run(a), load_run(b)
-    check_matches(entities, static, run_a, "paper-adaptive", "paper adaptive")
-    check_matches(entities, static, run_b, "full-state-true", "full-state true")
-    check_matches(entities, static, run_a, "paper-adaptive-2", "paper adaptive #2")
-    assert {"paper adaptive", "full-state true", "paper adaptive #2"} <= set(blueprint_names(rrd))
+    check_matches(entities, static, run_a, "paper-adaptive", "paper adaptive", series)
+    check_matches(entities, static, run_b, "full-state-true", "full-state true", series)
+    check_matches(entities, static, run_a, "paper-adaptive-2", "paper adaptive #2", series)
+    assert set(entities) == {"/runs/paper-adaptive", "/runs/full-state-true", "/runs/paper-adaptive-2"}
+    assert {"paper adaptive", "full-state true", "paper adaptive #2"} <= set(views)
 
 
 def test_labels_are_unique():
@@ -265,7 +313,8 @@ def test_compare_writes_its_runs_to_one_recording(cli, tmp_path):
     runs = json.loads(result.stdout)["runs"]
     assert len(runs) == 2
     entities, static = read_rrd(rrd)
+    _, series = read_blueprint(rrd)
     names = unique([f"paper {r['estimator']}" for r in runs])
     assert names[1] == ("paper true", "paper-true")
     for r, (label, slug) in zip(runs, names):
-        check_matches(entities, static, load_run(r["output"]), slug, label)
+        check_matches(entities, static, load_run(r["output"]), slug, label, series)

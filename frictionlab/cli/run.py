@@ -65,9 +65,14 @@ def register(app: typer.Typer) -> None:
             live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)
         result = simulate(sc, notify=notify, on_chunk=live.on_chunk if live else None,
                           chunk_seconds=live.chunk_seconds if live else None)
-        save_run(result, path, force=force)
-        if live is not None:
-            live.finish(result)
+        if live is None:
+            save_run(result, path, force=force)
+        else:
+            live.send_rest(result)  # rerun encodes the rows while the results file is written
+            try:
+                save_run(result, path, force=force)
+            finally:  # the recording is complete either way
+                live.finish(result)
         if as_json:
             typer.echo(json.dumps(result.summary()))
         elif not quiet:

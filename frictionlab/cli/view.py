@@ -31,6 +31,6 @@ def register(app: typer.Typer) -> None:
         runs = [load_run(path) for path in results]
         names = show_runs(runs, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force, notify=err)
         for path, (label, slug) in zip(results, names):
-            typer.echo(f"{path}: {label} → /signals/*/{slug}")
+            typer.echo(f"{path}: {label} → /runs/{slug}")
         if rrd is not None:
             typer.echo(f"saved {rrd}")
