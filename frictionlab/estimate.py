@@ -12,13 +12,14 @@ off the median step by more than `RTOL` are reported by line and are an error (e
 `allow_irregular` the record runs as if equally spaced at the median step, and a note says so.
 Missing positions or velocities are always an error: nothing is resampled or filled in.
 
-Metrics (`Estimate.metrics`), over the samples with t ≥ skip (default: the first 10 % of the record
-is the transient): rms_error, max_error of v̂ − v, and lag, the delay τ minimising the RMS of
-v̂(t) − v(t − τ): integer sample shifts up to ±max_lag (default: 10 % of the record), then a
-parabola through the mean squares at the best shift and its neighbours. A periodic record fits
-equally well at τ plus whole periods; among the local minima within 1 % (of the curve's range) of
-the best, the smallest |τ| is reported. τ > 0: the estimate is late. NaN where there is no ground
-truth, the estimate is not finite, or the best shift is at ±max_lag (then a note).
+Metrics (`Estimate.metrics`), over the samples after the record's first `skip` seconds (t − t_0 ≥
+skip; default: the first 10 % of the record is the transient): rms_error, max_error of v̂ − v, and
+lag, the delay τ minimising the RMS of v̂(t) − v(t − τ): integer sample shifts up to ±max_lag
+(default: 10 % of the record), then a parabola through the mean squares at the best shift and its
+neighbours. A periodic record fits equally well at τ plus whole periods; among the local minima
+within 1 % (of the curve's range) of the best, the smallest |τ| is reported. τ > 0: the estimate is
+late. NaN where there is no ground truth, the estimate is not finite, or the best shift is at
+±max_lag (then a note).
 """
 
 from __future__ import annotations

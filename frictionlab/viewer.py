@@ -14,8 +14,11 @@ and its time (8 B), and each component a list offset (4 B), so that 12 signals i
 SeriesLines visualizer per run and signal, `Scalars:scalars` sourced from `frictionlab:signals`
 with the selector `.position`), which also carry the series' names and colours.
 
-Rows go out column-wise (`send_columns`, one call per run and chunk of at most CHUNK_ROWS rows).
-rerun is imported only by the functions that log, never by `import frictionlab`.
+`frictionlab estimate` has the same layout: `/estimate/input` (y_m, v), `/estimate/<variant>`
+(v_hat, its error, the internals) and the text `/estimate/summary`.
+
+Rows go out column-wise (`send_columns`, one call per entity and chunk of at most CHUNK_ROWS
+rows). rerun is imported only by the functions that log, never by `import frictionlab`.
 """
 
 from __future__ import annotations
@@ -146,11 +149,18 @@ def source(name: str, width: int) -> tuple[str, str | None]:
 
     One-column signals are fields of one struct per row, `frictionlab:signals`, nested at each "/"
     ("estimator/theta" is `.estimator.theta`); a signal of several columns, `weights`, is a
-    component of its own, `frictionlab:weights`, a list of its columns per row.
+    component of its own, `frictionlab:weights`, a list of its columns per row (as is a signal
+    whose name is not made of identifiers).
     """
-    if width == 1:
+    if _in_struct(name, width):
         return SIGNALS, "." + name.replace("/", ".")
     return f"{ARCHETYPE}:{name}", None
+
+
+def _in_struct(name: str, width: int) -> bool:
+    # a selector reads identifiers only (".x-dot" is not the field "x-dot"): a plugin's signal
+    # of another name is a component of its own, as a signal of several columns is
+    return width == 1 and all(part.isidentifier() for part in name.split("/"))
 
 
 def markdown(run, label: str) -> str:
@@ -194,7 +204,7 @@ def log_text(rec, run, label: str, slug: str) -> None:
             static=True)
 
 
-def _struct(run, names: list[str], lo: int, hi: int):
+def _struct(signals: dict[str, np.ndarray], names: list[str], lo: int, hi: int):
     """Rows [lo, hi) of the one-column signals `names` as a (nested) arrow StructArray."""
     import pyarrow as pa
 
@@ -209,7 +219,7 @@ def _struct(run, names: list[str], lo: int, hi: int):
     def build(node):
         # a contiguous float64 column (the kernel's record is column-major) is not copied
         return pa.StructArray.from_arrays(
-            [build(sub) if isinstance(sub, dict) else pa.array(run.signals[sub][lo:hi])
+            [build(sub) if isinstance(sub, dict) else pa.array(signals[sub][lo:hi])
              for sub in node.values()], names=list(node))
 
     return build(tree)
@@ -225,20 +235,26 @@ def _column(component: str, values, rows: int, width: int):
                               offsets=np.arange(0, rows * width + 1, width, dtype=np.int32))
 
 
-def log_rows(rec, run, slug: str, first: int = 0, stop: int | None = None) -> None:
-    """Rows [first, stop) of every signal of `run`, one send_columns call per CHUNK_ROWS rows."""
-    stop = run.rows if stop is None else stop
-    widths = signals_of(run)
-    narrow = [name for name, width in widths.items() if width == 1]
-    wide = [name for name, width in widths.items() if width > 1]
+def log_signals(rec, path: str, signals: dict[str, np.ndarray], first: int, stop: int) -> None:
+    """Rows [first, stop) of `signals` ("time" [s] and the rest) on the entity `path`, where
+    `source` puts them; one send_columns call per CHUNK_ROWS rows."""
+    widths = {name: 1 if v.ndim == 1 else v.shape[1] for name, v in signals.items() if name != "time"}
+    fields = [name for name, width in widths.items() if _in_struct(name, width)]
+    own = [name for name, width in widths.items() if not _in_struct(name, width)]
     for lo in range(first, stop, CHUNK_ROWS):
         hi = min(lo + CHUNK_ROWS, stop)
-        columns = [_column(SIGNALS, _struct(run, narrow, lo, hi), hi - lo, 1)] if narrow else []
+        columns = [_column(SIGNALS, _struct(signals, fields, lo, hi), hi - lo, 1)] if fields else []
         columns += [_column(source(name, widths[name])[0],
-                            np.ascontiguousarray(run.signals[name][lo:hi]).reshape(-1),
-                            hi - lo, widths[name]) for name in wide]
-        rec.send_columns(entity(slug), indexes=[_time_column(run.signals["time"][lo:hi])],
-                         columns=columns)
+                            np.ascontiguousarray(signals[name][lo:hi]).reshape(-1),
+                            hi - lo, widths[name]) for name in own]
+        rec.send_columns(path, indexes=[_time_column(signals["time"][lo:hi])], columns=columns)
+
+
+def log_rows(rec, run, slug: str, first: int = 0, stop: int | None = None) -> None:
+    """Rows [first, stop) of every signal of `run` on its entity."""
+    widths = signals_of(run)
+    log_signals(rec, entity(slug), {name: run.signals[name] for name in ["time", *widths]}, first,
+                run.rows if stop is None else stop)
 
 
 def _names(runs, titles):
@@ -261,6 +277,32 @@ def log_runs(runs, rec, titles: list[str] | None = None) -> list[tuple[str, str]
 # ---------------------------------------------------------------- blueprint
 
 
+def _time_axis(horizon: float | None, start: float = 0.0):
+    rrb = _rerun().blueprint
+    return rrb.TimeAxis(view_range=None if horizon is None else rrb.TimeRange(
+        start=rrb.TimeRangeBoundary.absolute(seconds=float(start)),
+        end=rrb.TimeRangeBoundary.absolute(seconds=float(horizon))))
+
+
+def _series_view(title: str, axis, lines):
+    """A TimeSeriesView of `lines`, (entity, signal, columns, SeriesLines): each a visualizer on
+    its entity whose scalars are mapped from where `source` puts the signal; None if no lines."""
+    rr = _rerun()
+    from rerun.blueprint.encodings import ComponentSourceKind, VisualizerComponentMapping
+
+    overrides: dict[str, list] = {}
+    for path, name, width, lines_style in lines:
+        src, selector = source(name, width)
+        overrides.setdefault(path, []).append(lines_style.visualizer(mappings=[
+            VisualizerComponentMapping(target="Scalars:scalars",
+                                       source_kind=ComponentSourceKind.SourceComponent,
+                                       source_component=src, selector=selector)]))
+    if not overrides:
+        return None
+    return rr.blueprint.TimeSeriesView(origin="/", name=title, axis_x=axis, contents=list(overrides),
+                                       overrides=overrides)
+
+
 def blueprint(runs: list[tuple[str, str, dict[str, int]]], horizon: float | None = None):
     """The paper's figures on the left; weights, bristle, estimator internals, texts on the right.
 
@@ -270,34 +312,16 @@ def blueprint(runs: list[tuple[str, str, dict[str, int]]], horizon: float | None
     live run fills its plots from the left. (Linking the axes, `LinkToGlobal`, would override that
     range with the viewer's following window.)
     """
-    rr = _rerun()
-    rrb = rr.blueprint
-    from rerun.blueprint.encodings import ComponentSourceKind, VisualizerComponentMapping
-
-    axis = rrb.TimeAxis(view_range=None if horizon is None else rrb.TimeRange(
-        start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
-        end=rrb.TimeRangeBoundary.absolute(seconds=float(horizon))))
+    rrb = _rerun().blueprint
+    axis = _time_axis(horizon)
     signals: dict[str, int] = {}
     for _, _, widths in runs:
         signals.update(widths)
 
     def view(title, names):
-        overrides = {}
-        for index, (label, slug, widths) in enumerate(runs):
-            lines = []
-            for n in names:
-                if n in widths:
-                    src, selector = source(n, widths[n])
-                    lines.append(style(n, widths[n], label, index, len(runs)).visualizer(mappings=[
-                        VisualizerComponentMapping(target="Scalars:scalars",
-                                                   source_kind=ComponentSourceKind.SourceComponent,
-                                                   source_component=src, selector=selector)]))
-            if lines:
-                overrides[entity(slug)] = lines
-        if not overrides:
-            return None
-        return rrb.TimeSeriesView(origin="/runs", name=title, axis_x=axis, contents=list(overrides),
-                                  overrides=overrides)
+        return _series_view(title, axis, [
+            (entity(slug), n, widths[n], style(n, widths[n], label, index, len(runs)))
+            for index, (label, slug, widths) in enumerate(runs) for n in names if n in widths])
 
     used = {n for _, names in FIGURES + SIDE for n in names}
     order = {n: i for i, n in enumerate(SERIES)}
@@ -327,6 +351,107 @@ def scenario_signals(scenario) -> dict[str, int]:
     out.update({f"estimator/{s.name}": s.width for s in scenario.estimator.internals()})
     out.update({s.name: s.width for s in scenario.controller.signals()})
     return {k: w for k, w in out.items() if w > 0}
+
+
+# ---------------------------------------------------------------- estimates (frictionlab estimate)
+
+ESTIMATE = "/estimate"  # /estimate/input: y_m and v; /estimate/<variant slug>: v_hat, error, internals
+
+
+def estimation_signals(result) -> dict[str, dict[str, np.ndarray]]:
+    """{entity: signals} of an `Estimation`: the record, and per variant v_hat, its error v_hat − v
+    (with a ground truth) and its internals."""
+    src = result.source
+    record = {"time": src.time, "position": src.position}
+    if src.velocity is not None:
+        record["velocity"] = src.velocity
+    out = {f"{ESTIMATE}/input": record}
+    for e in result.estimates:
+        signals = {"time": src.time, "v_hat": e.vhat}
+        if src.velocity is not None:
+            signals["error"] = e.vhat - src.velocity
+        signals.update(e.internals)
+        out[f"{ESTIMATE}/{e.variant.slug}"] = signals
+    return out
+
+
+def estimation_markdown(result) -> str:
+    """The estimation's text panel: the source, notes, and the table of the variants' metrics."""
+    src = result.source
+    lines = [f"# estimate: {src.name}", "", f"**source:** `{src.path}` ({src.kind}), {src.time.size} "
+             f"samples at {src.sample_time:g} s; metrics after its first {result.skip:g} s, lag within "
+             f"±{result.max_lag:g} s", ""]
+    if result.path is not None:
+        lines += [f"**results:** `{result.path}`", ""]
+    lines += [f"- note: {note}" for note in result.notes] + [""]
+    lines += ["| estimator | rms_error [m/s] | max_error [m/s] | lag [s] | not finite from [s] |",
+              "|---|---:|---:|---:|---:|"]
+    for e in result.estimates:
+        m = e.metrics
+        lines.append(f"| {e.variant.label} | {m['rms_error']:.4g} | {m['max_error']:.4g} | "
+                     f"{m['lag']:.4g} | {'' if e.not_finite_from is None else f'{e.not_finite_from:g}'} |")
+    if src.text:
+        lines += ["", "## source", "", "```yaml", src.text.rstrip(), "```"]
+    return "\n".join(lines)
+
+
+def estimation_blueprint(result):
+    """Velocity v and every v_hat; their errors; the measured position; a panel per internal."""
+    rr = _rerun()
+    rrb = rr.blueprint
+    src = result.source
+    axis = _time_axis(float(src.time[-1]), float(src.time[0])) if src.time.size else None
+    record = f"{ESTIMATE}/input"
+    variants = [(i, e, f"{ESTIMATE}/{e.variant.slug}") for i, e in enumerate(result.estimates)]
+
+    def line(name, colour):
+        return rr.SeriesLines(names=name, colors=[colour])
+
+    def colour(i):
+        return PALETTE[i % len(PALETTE)]
+
+    truth = [(record, "velocity", 1, line("v", ROLE["reference"]))] if src.velocity is not None else []
+    velocity = _series_view("velocity: v, v_hat", axis, truth + [
+        (path, "v_hat", 1, line(f"{e.variant.label} v_hat", colour(i))) for i, e, path in variants])
+    error = _series_view("error: v_hat - v", axis, [
+        (path, "error", 1, line(f"{e.variant.label} error", colour(i))) for i, e, path in variants]) \
+        if src.velocity is not None else None
+    position = _series_view("measured position: y_m", axis,
+                            [(record, "position", 1, line("y_m", ROLE["measured"]))])
+    def width(values):
+        return 1 if values.ndim == 1 else values.shape[1]
+
+    names = list(dict.fromkeys(n for e in result.estimates for n in e.internals))
+    internals = [_series_view(f"estimator: {SERIES.get('estimator/' + n, (n,))[0]}", axis, [
+        (path, n, width(e.internals[n]),
+         style(f"estimator/{n}", width(e.internals[n]), e.variant.label, i, len(variants)))
+        for i, e, path in variants if n in e.internals]) for n in names]
+    left = [v for v in (velocity, error, position) if v is not None]
+    text = rrb.TextDocumentView(origin=f"{ESTIMATE}/summary", name=src.name)
+    right = rrb.Vertical(text, rrb.Tabs(*internals, name="estimator internals"), row_shares=[2, 3]) \
+        if internals else text
+    return rrb.Blueprint(
+        rrb.Horizontal(rrb.Vertical(*left, name="estimates"), right, column_shares=[3, 2]),
+        rrb.TimePanel(timeline="time"), rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"))
+
+
+def log_estimation(rec, result) -> None:
+    """An `Estimation` into `rec`: its record, every variant's estimate and internals, the text."""
+    rr = _rerun()
+    rec.log(f"{ESTIMATE}/summary", rr.TextDocument(estimation_markdown(result),
+                                                   media_type=rr.MediaType.MARKDOWN), static=True)
+    for path, signals in estimation_signals(result).items():
+        log_signals(rec, path, signals, 0, result.source.time.size)
+
+
+def show_estimation(result, *, spawn: bool = False, connect: str | None = None, rrd=None,
+                    force: bool = False, notify=None) -> None:
+    """An `Estimation` (of `frictionlab.estimate.estimate`) in a viewer and/or an .rrd."""
+    stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
+                    blueprint=estimation_blueprint(result))
+    stream.send(log_estimation, result)
+    stream.close()
 
 
 # ---------------------------------------------------------------- streams

@@ -318,3 +318,71 @@ def test_compare_writes_its_runs_to_one_recording(cli, tmp_path):
     assert names[1] == ("paper true", "paper-true")
     for r, (label, slug) in zip(runs, names):
         check_matches(entities, static, load_run(r["output"]), slug, label, series)
+
+
+def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
+    import h5py
+
+    out, rrd = tmp_path / "est.h5", tmp_path / "est.rrd"
+    result = cli("estimate", CONFIGS / "signals" / "chirp.yaml", "-e", "adaptive:gamma=1000,k=100",
+                 "-e", "kalman", "--out", out, "--rrd", rrd, "--json")
+    assert result.exit_code == 0, result.output
+    rows = json.loads(result.stdout)["table"]
+    entities, static = read_rrd(rrd)
+    views, series = read_blueprint(rrd)
+    with h5py.File(out, "r") as f:
+        t_ns = np.round(f["time"][()] * 1e9).astype(np.int64)
+        y_m, v = f["input/position"][()], f["input/velocity"][()]
+        slugs = list(f["estimates"])
+        assert set(entities) == {"/estimate/input"} | {f"/estimate/{s}" for s in slugs}
+        record = entities["/estimate/input"]
+        for name, values in (("position", y_m), ("velocity", v)):
+            np.testing.assert_array_equal(record[name][0], t_ns)
+            np.testing.assert_array_equal(record[name][1][:, 0], values)
+        for slug in slugs:
+            label = f["estimates"][slug].attrs["variant"]
+            got = entities[f"/estimate/{slug}"]
+            vhat = f["estimates"][slug][()]
+            np.testing.assert_array_equal(got["v_hat"][1][:, 0], vhat)
+            np.testing.assert_array_equal(got["error"][1][:, 0], vhat - v)
+            internals = f["internals"][slug] if slug in f["internals"] else {}
+            assert set(got) == {"v_hat", "error", *internals}
+            for name in internals:
+                np.testing.assert_array_equal(got[name][1][:, 0], internals[name][()])
+            assert series[(f"/estimate/{slug}", "v_hat")] == [[f"{label} v_hat"]]
+            assert series[(f"/estimate/{slug}", "error")] == [[f"{label} error"]]
+    assert series[("/estimate/input", "velocity")] == [["v"]]
+    assert series[("/estimate/input", "position")] == [["y_m"]]
+    assert {"velocity: v, v_hat", "error: v_hat - v", "estimator: theta_T", "chirp"} <= set(views)
+    (text,) = static["/estimate/summary"]["TextDocument:text"]
+    for row in rows:
+        assert f"| {row['estimator']} | {row['metrics']['rms_error']:.4g} |" in text
+
+
+def test_signals_land_where_the_blueprint_looks(tmp_path):
+    """`source` names the component (and selector) that `log_signals` writes each signal to: struct
+    fields for identifiers (nested at "/"), a component of its own otherwise or when wide."""
+    import rerun as rr
+
+    from frictionlab.viewer import CHUNK_ROWS, log_signals, source
+
+    n = 2 * CHUNK_ROWS + 1  # three send_columns calls, the last of one row
+    t = np.arange(n) * 1e-3
+    signals = {"time": t, "a": np.sin(t), "estimator/theta": np.cos(t), "x-dot": t * t,
+               "w": np.column_stack([t, -t, 2 * t])}
+    rec = rr.RecordingStream("test")
+    rec.save(tmp_path / "s.rrd")
+    log_signals(rec, "/e", signals, 0, n)
+    rec.flush()
+    rec.disconnect()
+    entities, _ = read_rrd(tmp_path / "s.rrd")
+    assert source("a", 1) == ("frictionlab:signals", ".a")
+    assert source("estimator/theta", 1) == ("frictionlab:signals", ".estimator.theta")
+    assert source("x-dot", 1) == ("frictionlab:x-dot", None)
+    assert source("w", 3) == ("frictionlab:w", None)
+    assert set(entities["/e"]) == {"a", "estimator/theta", "x-dot", "w"}
+    for name, values in signals.items():
+        if name != "time":
+            got_t, got = entities["/e"][name]
+            np.testing.assert_array_equal(got_t, np.round(t * 1e9).astype(np.int64))
+            np.testing.assert_array_equal(got, values.reshape(n, -1))

@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from frictionlab.cli import table, user_errors
+from frictionlab.cli import err, table, user_errors
 from frictionlab.cli.compare import ESTIMATOR_HELP
 
 
@@ -50,6 +50,11 @@ def register(app: typer.Typer) -> None:
         allow_irregular: bool = typer.Option(False, "--allow-irregular", help="Run a record with "
                                              "irregular time stamps as if equally spaced at the "
                                              "median step (default: an error)."),
+        rerun: bool = typer.Option(False, "--rerun", help="Open the estimates in a Rerun viewer."),
+        rerun_connect: Optional[str] = typer.Option(None, "--rerun-connect", metavar="URL",
+                                                    help="Send the estimates to a running Rerun viewer."),
+        rrd: Optional[Path] = typer.Option(None, "--rrd", metavar="FILE",
+                                           help="Write the estimates to a Rerun recording."),
     ):
         """Run estimators open loop on a position record: RMS and max error and lag against the
         true velocity (where known); the estimates go to one HDF5 file."""
@@ -63,14 +68,23 @@ def register(app: typer.Typer) -> None:
                           velocity_column=velocity_column, allow_irregular=allow_irregular)
         path = out if out is not None else default_path(f"estimate-{src.name}")
         check_writable(path, force)
+        if rerun or rerun_connect or rrd:  # before running; rerun is imported only to log
+            from frictionlab.viewer import check
+
+            check(rerun, rerun_connect, rrd, force)
         result = run_estimate(src, variants, skip=skip, max_lag=max_lag)
         save_estimation(result, path, force=force)
+        if rerun or rerun_connect or rrd:
+            from frictionlab.viewer import show_estimation
+
+            show_estimation(result, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force,
+                            notify=err)
         if as_json:
             typer.echo(json.dumps(result.summary()))
             return
         typer.echo(f"{source}: {src.kind}, {src.time.size} samples at {src.sample_time:.6g} s; "
-                   f"metrics over t >= {result.skip:g} s, lag searched within ±{result.max_lag:g} s")
+                   f"metrics after its first {result.skip:g} s, lag searched within ±{result.max_lag:g} s")
         for note in result.notes:
             typer.echo(f"note: {note}")
         typer.echo(format_table(result))
-        typer.echo(f"saved {path}")
+        typer.echo(f"saved {path}" + (f" and {rrd}" if rrd else ""))
