@@ -393,3 +393,54 @@ def _write(f, result: Estimation) -> None:
             g = internals.create_group(e.variant.slug)
             for name, values in e.internals.items():
                 put(g, name, values, *e.meta[name])
+
+
+def load_estimation(path: str | Path) -> Estimation:
+    """Read an estimate file (`save_estimation`) back: the record, every variant's estimate,
+    internals and metrics, the notes. The inverse of `save_estimation` up to the source's
+    `base` scenario data, which the file does not keep."""
+    import h5py
+
+    from frictionlab.results import _first_line
+    from frictionlab.variants import parse_variant
+
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"{path}: no such estimate file")
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("format") != FORMAT:
+                raise UserError(f"{path}: not a frictionlab estimate file (no format = {FORMAT!r})")
+            version = int(f.attrs["format_version"])
+            if version > FORMAT_VERSION:
+                raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
+                                f"reads ({FORMAT_VERSION}); upgrade frictionlab")
+            a = f.attrs
+            time = f["time"][()]
+            velocity = f["input/velocity"][()] if "velocity" in f["input"] else None
+            source_path = Path(str(a["source"]))
+            source = Source(str(a["source_kind"]), source_path, source_path.stem, time,
+                            f["input/position"][()], velocity, float(a["sample_time"]),
+                            text=str(a["source_text"]))
+            estimates = []
+            for label in json.loads(a["variants"]):  # in the order they were given
+                variant = parse_variant(label)
+                slug = variant.slug
+                ds = f["estimates"][slug]
+                vhat = ds[()]
+                group = f["internals"][slug] if slug in f["internals"] else {}
+                internals = {name: group[name][()] for name in group}
+                meta = {name: (str(group[name].attrs.get("units", "")),
+                               str(group[name].attrs.get("description", ""))) for name in group}
+                bad = np.flatnonzero(~np.isfinite(vhat))
+                estimates.append(Estimate(
+                    variant, json.loads(ds.attrs["parameters"]), vhat,
+                    internals, meta, {k: float(ds.attrs[k]) for k in ("rms_error", "max_error", "lag")},
+                    float(time[bad[0]]) if bad.size else None))
+            return Estimation(source, float(a["skip"]), float(a["max_lag"]), estimates,
+                              list(json.loads(a["notes"])), path)
+    except UserError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError) as err:
+        raise UserError(f"{path}: unreadable estimate file ({err.__class__.__name__}: "
+                        f"{_first_line(err)})") from None

@@ -236,6 +236,19 @@ def _ordered(metrics: dict[str, float]) -> dict[str, float]:
     return dict(sorted(metrics.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))
 
 
+def file_format(path: str | Path) -> str | None:
+    """The `format` attribute of an HDF5 file ("frictionlab-run", "frictionlab-estimate"), or None
+    for a file that is not HDF5 or has none (and for a path that is not a file)."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            value = f.attrs.get("format")
+    except (OSError, ValueError):
+        return None
+    return value.decode() if isinstance(value, bytes) else (str(value) if value is not None else None)
+
+
 def load_run(path: str | Path) -> Run:
     """Read a results file: scenario text, status, metrics, signals (name → array)."""
     import h5py

@@ -366,13 +366,18 @@ def estimation_signals(result) -> dict[str, dict[str, np.ndarray]]:
     if src.velocity is not None:
         record["velocity"] = src.velocity
     out = {f"{ESTIMATE}/input": record}
-    for e in result.estimates:
+    for e, path in zip(result.estimates, _estimate_paths(result)):
         signals = {"time": src.time, "v_hat": e.vhat}
         if src.velocity is not None:
             signals["error"] = e.vhat - src.velocity
         signals.update(e.internals)
-        out[f"{ESTIMATE}/{e.variant.slug}"] = signals
+        out[path] = signals
     return out
+
+
+def _estimate_paths(result) -> list[str]:
+    """The entity of each variant: its slug as a path part (an entity path takes no "+")."""
+    return [f"{ESTIMATE}/{slug}" for _, slug in unique([e.variant.slug for e in result.estimates])]
 
 
 def estimation_markdown(result) -> str:
@@ -402,7 +407,8 @@ def estimation_blueprint(result):
     src = result.source
     axis = _time_axis(float(src.time[-1]), float(src.time[0])) if src.time.size else None
     record = f"{ESTIMATE}/input"
-    variants = [(i, e, f"{ESTIMATE}/{e.variant.slug}") for i, e in enumerate(result.estimates)]
+    variants = [(i, e, path)
+                for i, (e, path) in enumerate(zip(result.estimates, _estimate_paths(result)))]
 
     def line(name, colour):
         return rr.SeriesLines(names=name, colors=[colour])
@@ -508,6 +514,8 @@ def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool
         raise UserError("nowhere to send the runs: pass --rerun, --rerun-connect URL or --rrd FILE")
     if rrd is not None:
         rrd = Path(rrd)
+        if rrd.is_dir():
+            raise UserError(f"{rrd}: is a folder; --rrd takes a file name, e.g. {rrd / 'run.rrd'}")
         if rrd.exists() and not force:
             raise UserError(f"{rrd}: exists; pass --force to overwrite it")
         if not rrd.parent.is_dir():

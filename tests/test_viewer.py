@@ -358,6 +358,53 @@ def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
     for row in rows:
         assert f"| {row['estimator']} | {row['metrics']['rms_error']:.4g} |" in text
 
+    # `view` of the estimate file writes the same recording
+    again = tmp_path / "again.rrd"
+    result = cli("view", out, "--rrd", again)
+    assert result.exit_code == 0, result.output
+    entities_again, static_again = read_rrd(again)
+    assert set(entities_again) == set(entities)
+    for path, signals in entities.items():
+        for name, (t, values) in signals.items():
+            np.testing.assert_array_equal(entities_again[path][name][0], t)
+            np.testing.assert_array_equal(entities_again[path][name][1], values)
+    assert read_blueprint(again)[1] == series
+    assert static_again["/estimate/summary"]["TextDocument:text"] == [text]
+    mixed = cli("view", out, out, "--rrd", tmp_path / "mixed.rrd")
+    assert mixed.exit_code == 2 and "viewed alone" in mixed.stderr
+
+
+def test_load_estimation_reads_back_what_estimate_saved(tmp_path):
+    from frictionlab.estimate import estimate, load_estimation, load_source, save_estimation
+
+    src = load_source(CONFIGS / "signals" / "sine.yaml")
+    result = estimate(src, ["adaptive:gamma=1000,k=100", "finite-difference", "kalman"])
+    save_estimation(result, tmp_path / "e.h5")
+    back = load_estimation(tmp_path / "e.h5")
+    assert [e.variant.label for e in back.estimates] == [e.variant.label for e in result.estimates]
+    assert (back.skip, back.max_lag, back.notes) == (result.skip, result.max_lag, result.notes)
+    np.testing.assert_array_equal(back.source.time, src.time)
+    np.testing.assert_array_equal(back.source.position, src.position)
+    np.testing.assert_array_equal(back.source.velocity, src.velocity)
+    assert back.source.sample_time == src.sample_time and back.source.text == src.text
+    for a, b in zip(back.estimates, result.estimates):
+        np.testing.assert_array_equal(a.vhat, b.vhat)
+        assert a.metrics == b.metrics and a.parameters == b.parameters
+        assert a.not_finite_from == b.not_finite_from
+        assert set(a.internals) == set(b.internals)
+        for name in a.internals:
+            np.testing.assert_array_equal(a.internals[name], b.internals[name])
+            assert a.meta[name] == b.meta[name]
+
+
+def test_rrd_that_is_a_folder_is_one_line_before_running(cli, tmp_path):
+    out = tmp_path / "r.h5"
+    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", tmp_path, "--force")
+    assert result.exit_code == 2
+    assert result.stderr.strip().splitlines() == [f"error: {tmp_path}: is a folder; --rrd takes a "
+                                                  f"file name, e.g. {tmp_path / 'run.rrd'}"]
+    assert not out.exists()
+
 
 def test_signals_land_where_the_blueprint_looks(tmp_path):
     """`source` names the component (and selector) that `log_signals` writes each signal to: struct

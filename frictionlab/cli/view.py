@@ -8,13 +8,15 @@ from typing import Optional
 import typer
 
 from frictionlab.cli import err, user_errors
+from frictionlab.errors import UserError
 
 
 def register(app: typer.Typer) -> None:
     @app.command()
     @user_errors
     def view(
-        results: list[Path] = typer.Argument(..., metavar="RUN.h5...", help="Results files."),
+        results: list[Path] = typer.Argument(..., metavar="RUN.h5...", help="Results files (or "
+                                             "one estimate file of `frictionlab estimate`)."),
         rrd: Optional[Path] = typer.Option(None, "--rrd", metavar="FILE", help="Write the runs to "
                                            "one Rerun recording instead of opening a viewer."),
         rerun: bool = typer.Option(False, "--rerun", help="Also open a viewer when --rrd is given."),
@@ -22,12 +24,27 @@ def register(app: typer.Typer) -> None:
                                                     help="Send the runs to a running Rerun viewer."),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing --rrd file."),
     ):
-        """Open results files in a Rerun viewer it spawns, overlaid (or write them with --rrd)."""
-        from frictionlab.results import load_run
-        from frictionlab.viewer import check_viewer, show_runs
+        """Open results files in a Rerun viewer it spawns, overlaid (or write them with --rrd);
+        or one file of `frictionlab estimate`."""
+        from frictionlab.estimate import FORMAT as ESTIMATE_FORMAT
+        from frictionlab.estimate import load_estimation
+        from frictionlab.results import file_format, load_run
+        from frictionlab.viewer import check_viewer, show_estimation, show_runs
 
         spawn = rerun or (rrd is None and rerun_connect is None)
         check_viewer(spawn, rerun_connect)  # before reading anything
+        estimates = [path for path in results if file_format(path) == ESTIMATE_FORMAT]
+        if estimates:
+            if len(results) > 1:
+                raise UserError(f"{estimates[0]}: an estimate file is viewed alone, not with "
+                                "other files")
+            result = load_estimation(estimates[0])
+            show_estimation(result, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force,
+                            notify=err)
+            typer.echo(f"{estimates[0]}: estimate of {result.source.name} → /estimate/*")
+            if rrd is not None:
+                typer.echo(f"saved {rrd}")
+            return
         runs = [load_run(path) for path in results]
         names = show_runs(runs, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force, notify=err)
         for path, (label, slug) in zip(results, names):
