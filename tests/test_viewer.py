@@ -226,7 +226,7 @@ def test_connect_to_no_viewer_fails_before_simulating(cli, tmp_path):
 @pytest.fixture
 def grpc_server():
     """A headless Rerun gRPC server on a free port: (url, process)."""
-    from frictionlab.viewer import _viewer_executable
+    from frictionlab.viewer.stream import _viewer_executable
 
     exe = _viewer_executable()
     if exe is None:
@@ -261,10 +261,11 @@ def test_streams_live_to_a_running_viewer(cli, tmp_path, grpc_server):
 def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypatch):
     from frictionlab import load_run
     from frictionlab import viewer
+    from frictionlab.viewer import runs, stream
 
     url, proc = grpc_server
-    monkeypatch.setattr(viewer, "VIEWER_FLUSH_SECONDS", 0.0)  # wait for the viewer at every chunk
-    monkeypatch.setattr(viewer, "LIVE_CHUNK_SECONDS", 2.0)
+    monkeypatch.setattr(stream, "VIEWER_FLUSH_SECONDS", 0.0)  # wait for the viewer at every chunk
+    monkeypatch.setattr(runs, "LIVE_CHUNK_SECONDS", 2.0)
     call = viewer.Live.__call__
 
     def then_kill(self, run, first, stop):

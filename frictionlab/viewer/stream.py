@@ -1,0 +1,163 @@
+"""Where recordings go: a spawned or running viewer, an .rrd file, or both; checks made first."""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import time
+import uuid
+from pathlib import Path
+from urllib.parse import urlsplit
+
+from frictionlab.errors import UserError
+from frictionlab.viewer._sdk import rerun
+
+DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
+SPAWN_PORT = 9876
+VIEWER_FLUSH_SECONDS = 0.5  # wall time between waits for the viewer (which is how its loss shows)
+NO_DISPLAY = ("no display to open a Rerun viewer on (DISPLAY and WAYLAND_DISPLAY are unset); "
+              "save a recording with --rrd FILE and open it where there is one: rerun FILE")
+
+
+def check_viewer(spawn: bool = False, connect: str | None = None) -> str | None:
+    """Fail (UserError) before any work if the viewer asked for cannot be reached; the gRPC URL."""
+    if spawn and connect:
+        raise UserError("--rerun spawns a viewer, --rerun-connect uses a running one: pass one of them")
+    if spawn:
+        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                      or os.environ.get("WAYLAND_DISPLAY")):
+            raise UserError(NO_DISPLAY)
+        return f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"
+    if connect is None:
+        return None
+    # like `rerun --connect`: a URL, HOST:PORT or a port of this machine
+    url = connect if "://" in connect else \
+        f"rerun+http://{connect if ':' in connect else '127.0.0.1:' + connect}/proxy"
+    try:
+        parts = urlsplit(url)
+        host = parts.hostname or "127.0.0.1"
+        port = parts.port or (443 if parts.scheme.endswith("s") else SPAWN_PORT)
+    except ValueError as err:
+        raise UserError(f"--rerun-connect {connect}: not a viewer URL ({err}); "
+                        f"e.g. {DEFAULT_URL}") from None
+    try:
+        socket.create_connection((host, port), timeout=2).close()
+    except OSError as err:
+        raise UserError(f"no Rerun viewer at {url} ({err.strerror or err}); start one with `rerun`, "
+                        f"or use --rerun or --rrd FILE") from None
+    return url
+
+
+def _viewer_executable() -> str | None:
+    """The viewer binary of the installed rerun-sdk wheel (same version, found without PATH)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is None or spec.origin is None:
+        return None
+    folder = Path(spec.origin).parent
+    for path in (folder / "Rerun.app" / "Contents" / "MacOS" / "Rerun", folder / "rerun",
+                 folder / "rerun.exe"):
+        if path.is_file():
+            return str(path)
+    return None
+
+
+def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool = False) -> str | None:
+    """`check_viewer`, and that `rrd` can be written: call it before work that precedes a Stream."""
+    url = check_viewer(spawn, connect)
+    if url is None and rrd is None:
+        raise UserError("nowhere to send the runs: pass --rerun, --rerun-connect URL or --rrd FILE")
+    if rrd is not None:
+        rrd = Path(rrd)
+        if rrd.is_dir():
+            raise UserError(f"{rrd}: is a folder; --rrd takes a file name, e.g. {rrd / 'run.rrd'}")
+        if rrd.exists() and not force:
+            raise UserError(f"{rrd}: exists; pass --force to overwrite it")
+        if not rrd.parent.is_dir():
+            raise UserError(f"{rrd}: no folder {rrd.parent}")
+    return url
+
+
+class Stream:
+    """Recordings of the same id to a viewer and/or an .rrd file; a viewer going away is told once.
+
+    Viewer and file have a stream each, so that a viewer that stops receiving is dropped without
+    holding up the file. The .rrd is written to `.<name>.<pid>.part` and renamed on `close`.
+    """
+
+    def __init__(self, *, spawn: bool = False, connect: str | None = None, rrd: str | Path | None = None,
+                 force: bool = False, blueprint=None, notify=None):
+        url = check(spawn, connect, rrd, force)
+        self.rrd = Path(rrd) if rrd is not None else None
+        self.notify, self.flushed = notify, time.perf_counter()
+        rr = rerun()
+        rid = str(uuid.uuid4())
+        self.viewer = self.file = self.file_error = None
+        if not rr.RecordingStream("frictionlab", recording_id=rid).is_enabled():
+            raise UserError("Rerun logging is off (RERUN=off in the environment); unset RERUN to "
+                            "use --rerun, --rerun-connect or --rrd")
+        if url is not None:
+            self.viewer = rr.RecordingStream("frictionlab", recording_id=rid)
+            if spawn:
+                try:
+                    rr.spawn(port=SPAWN_PORT, connect=False, executable_path=_viewer_executable(),
+                             recording=self.viewer)
+                except Exception as err:  # the viewer failed to start: nothing sent yet
+                    raise UserError(f"could not start the Rerun viewer ({str(err).splitlines()[0]}); "
+                                    "use --rrd FILE") from None
+            self.viewer.connect_grpc(url)
+            if blueprint is not None:  # active now, also in a viewer that shows an older layout
+                self.viewer.send_blueprint(blueprint, make_active=True, make_default=True)
+        if self.rrd is not None:
+            self.part = self.rrd.parent / f".{self.rrd.name}.{os.getpid()}.part"
+            self.file = rr.RecordingStream("frictionlab", recording_id=rid)
+            self.file.save(self.part, default_blueprint=blueprint)
+
+    def send(self, action, *args) -> None:
+        """`action(rec, *args)` on each stream; the viewer's failure is told once, not raised."""
+        if self.viewer is not None:
+            try:
+                action(self.viewer, *args)
+                if time.perf_counter() - self.flushed > VIEWER_FLUSH_SECONDS:  # errors show on flush
+                    self.viewer.flush(timeout_sec=10)
+                    self.flushed = time.perf_counter()
+            except Exception as err:
+                self._lost_viewer(err)
+        if self.file is not None and self.file_error is None:
+            try:
+                action(self.file, *args)
+            except Exception as err:  # raised by `close`, after the caller saved its results
+                self.file_error = err
+
+    def _lost_viewer(self, err: Exception) -> None:
+        if self.notify is not None:
+            keep = f"; still writing {self.rrd}" if self.file is not None else ""
+            self.notify(f"rerun: the viewer stopped receiving ({str(err).splitlines()[0]}); "
+                        f"carrying on without it{keep}")
+        viewer, self.viewer = self.viewer, None
+        try:
+            viewer.disconnect()
+        except Exception:
+            pass
+
+    def close(self) -> None:
+        """Flush what is left, end the streams, and put the .rrd under its name (or raise why not)."""
+        if self.viewer is not None:
+            try:
+                self.viewer.flush(timeout_sec=30)
+                self.viewer.disconnect()
+            except Exception as err:
+                self._lost_viewer(err)
+        if self.file is not None:
+            try:
+                self.file.flush()
+                self.file.disconnect()
+                if self.file_error is not None:
+                    raise self.file_error
+                os.replace(self.part, self.rrd)
+            except Exception as err:
+                self.part.unlink(missing_ok=True)
+                raise UserError(f"{self.rrd}: could not write the recording "
+                                f"({err.__class__.__name__}: {err})") from None
