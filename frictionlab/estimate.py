@@ -401,7 +401,7 @@ def load_estimation(path: str | Path) -> Estimation:
     `base` scenario data, which the file does not keep."""
     import h5py
 
-    from frictionlab.results import _first_line
+    from frictionlab.results import _first_line, check_format
     from frictionlab.variants import parse_variant
 
     path = Path(path)
@@ -409,12 +409,7 @@ def load_estimation(path: str | Path) -> Estimation:
         raise UserError(f"{path}: no such estimate file")
     try:
         with h5py.File(path, "r") as f:
-            if f.attrs.get("format") != FORMAT:
-                raise UserError(f"{path}: not a frictionlab estimate file (no format = {FORMAT!r})")
-            version = int(f.attrs["format_version"])
-            if version > FORMAT_VERSION:
-                raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
-                                f"reads ({FORMAT_VERSION}); upgrade frictionlab")
+            check_format(f, path, FORMAT, FORMAT_VERSION, "estimate file")
             a = f.attrs
             time = f["time"][()]
             velocity = f["input/velocity"][()] if "velocity" in f["input"] else None

@@ -249,6 +249,18 @@ def file_format(path: str | Path) -> str | None:
     return value.decode() if isinstance(value, bytes) else (str(value) if value is not None else None)
 
 
+def check_format(f, path, format_: str, newest: int, what: str) -> int:
+    """The format_version of the open HDF5 file `f`, if it is a `format_` file of a version this
+    frictionlab reads (≤ `newest`); else a UserError naming `what` and the fix."""
+    if f.attrs.get("format") != format_:
+        raise UserError(f"{path}: not a frictionlab {what} (no format = {format_!r})")
+    version = int(f.attrs["format_version"])
+    if version > newest:
+        raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
+                        f"reads ({newest}); upgrade frictionlab")
+    return version
+
+
 def load_run(path: str | Path) -> Run:
     """Read a results file: scenario text, status, metrics, signals (name → array)."""
     import h5py
@@ -260,12 +272,7 @@ def load_run(path: str | Path) -> Run:
         raise UserError(f"{path}: is a directory, not a results file")
     try:
         with h5py.File(path, "r") as f:
-            if f.attrs.get("format") != FORMAT:
-                raise UserError(f"{path}: not a frictionlab results file (no format = {FORMAT!r})")
-            version = int(f.attrs["format_version"])
-            if version > FORMAT_VERSION:
-                raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
-                                f"reads ({FORMAT_VERSION}); upgrade frictionlab")
+            check_format(f, path, FORMAT, FORMAT_VERSION, "results file")
             run = Run(scenario_text=str(f.attrs["scenario"]), status=str(f.attrs["status"]),
                       diverged_at=float(f.attrs["diverged_at"]), samples=int(f.attrs["samples"]),
                       diverged_reason=str(f.attrs.get("diverged_reason", "")),
