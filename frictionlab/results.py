@@ -144,7 +144,8 @@ def check_writable(path: Path, force: bool) -> None:
         raise UserError(f"{path}: cannot write in {folder} (permission denied)")
 
 
-def _remove_stale_parts(folder: Path) -> None:
+def remove_stale_parts(folder: Path) -> None:
+    """Delete the `.<name>.<pid>.part` files in `folder` whose writing process is gone."""
     for part in folder.glob(".*.part"):
         m = PART.match(part.name)
         if m is None:
@@ -167,7 +168,7 @@ def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bo
     tmp = path.parent / f".{path.name}.{os.getpid()}.part"
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        _remove_stale_parts(path.parent)
+        remove_stale_parts(path.parent)
         with h5py.File(tmp, "w") as f:
             write(f)
         umask = os.umask(0)

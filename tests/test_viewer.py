@@ -434,3 +434,18 @@ def test_signals_land_where_the_blueprint_looks(tmp_path):
             got_t, got = entities["/e"][name]
             np.testing.assert_array_equal(got_t, np.round(t * 1e9).astype(np.int64))
             np.testing.assert_array_equal(got, values.reshape(n, -1))
+
+
+def test_ctrl_c_while_logging_leaves_no_recording(cli, tmp_path, monkeypatch):
+    from frictionlab.viewer import runs
+
+    def interrupted(*args):
+        raise KeyboardInterrupt  # the user hits Ctrl-C while the rows go out
+
+    dead = tmp_path / ".old.rrd.999999999.part"  # a recording of a killed run (no such PID)
+    dead.write_bytes(b"half")
+    monkeypatch.setattr(runs, "log_rows", interrupted)
+    out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
+    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", rrd)
+    assert result.exit_code == 130 and "interrupted" in result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nor the stale one

@@ -63,12 +63,17 @@ def register(app: typer.Typer) -> None:
             from frictionlab.viewer import Live
 
             live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)
-        result = simulate(sc, notify=notify, on_chunk=live.on_chunk if live else None,
-                          chunk_seconds=live.chunk_seconds if live else None)
         if live is None:
+            result = simulate(sc, notify=notify)
             save_run(result, path, force=force)
         else:
-            live.send_rest(result)  # rerun encodes the rows while the results file is written
+            try:
+                result = simulate(sc, notify=notify, on_chunk=live.on_chunk,
+                                  chunk_seconds=live.chunk_seconds)
+                live.send_rest(result)  # rerun encodes the rows while the results file is written
+            except BaseException:  # Ctrl-C, or a failing kernel: no recording is left behind
+                live.abort()
+                raise
             try:
                 save_run(result, path, force=force)
             finally:  # the recording is complete either way

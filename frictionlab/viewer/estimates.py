@@ -115,5 +115,4 @@ def show_estimation(result, *, spawn: bool = False, connect: str | None = None, 
     """An `Estimation` (of `frictionlab.estimate.estimate`) in a viewer and/or an .rrd."""
     stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
                     blueprint=estimation_blueprint(result))
-    stream.send(log_estimation, result)
-    stream.close()
+    stream.run(log_estimation, result)

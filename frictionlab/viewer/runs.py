@@ -166,8 +166,7 @@ def show_runs(runs, *, spawn: bool = False, connect: str | None = None, rrd=None
                        horizon)
     stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
                     blueprint=layout)
-    stream.send(lambda rec: log_runs(runs, rec, [label for label, _ in names]))
-    stream.close()
+    stream.run(lambda rec: log_runs(runs, rec, [label for label, _ in names]))
     return names
 
 
@@ -205,6 +204,14 @@ class Live:
 
     def finish(self, run) -> None:
         """The rows not sent yet, the final text (status, metrics, results file); close."""
-        self.send_rest(run)
-        self.stream.send(log_text, run, self.label, self.slug)
+        try:
+            self.send_rest(run)
+            self.stream.send(log_text, run, self.label, self.slug)
+        except BaseException:
+            self.stream.abort()
+            raise
         self.stream.close()
+
+    def abort(self) -> None:
+        """Stop after a failure or Ctrl-C, leaving no recording (see `Stream.abort`)."""
+        self.stream.abort()

@@ -111,6 +111,9 @@ class Stream:
             if blueprint is not None:  # active now, also in a viewer that shows an older layout
                 self.viewer.send_blueprint(blueprint, make_active=True, make_default=True)
         if self.rrd is not None:
+            from frictionlab.results import remove_stale_parts
+
+            remove_stale_parts(self.rrd.parent)  # of killed runs, as for results files
             self.part = self.rrd.parent / f".{self.rrd.name}.{os.getpid()}.part"
             self.file = rr.RecordingStream("frictionlab", recording_id=rid)
             self.file.save(self.part, default_blueprint=blueprint)
@@ -130,6 +133,15 @@ class Stream:
                 action(self.file, *args)
             except Exception as err:  # raised by `close`, after the caller saved its results
                 self.file_error = err
+
+    def run(self, action, *args) -> None:
+        """`send(action, *args)`, then `close`; on Ctrl-C or a failure, `abort`."""
+        try:
+            self.send(action, *args)
+        except BaseException:
+            self.abort()
+            raise
+        self.close()
 
     def _lost_viewer(self, err: Exception) -> None:
         if self.notify is not None:
@@ -161,3 +173,16 @@ class Stream:
                 self.part.unlink(missing_ok=True)
                 raise UserError(f"{self.rrd}: could not write the recording "
                                 f"({err.__class__.__name__}: {err})") from None
+
+    def abort(self) -> None:
+        """End the streams after a failure (or Ctrl-C): nothing is left under the .rrd's name,
+        nor its temporary file."""
+        for rec in (self.viewer, self.file):
+            if rec is not None:
+                try:
+                    rec.disconnect()
+                except Exception:
+                    pass
+        self.viewer = self.file = None
+        if self.rrd is not None:
+            self.part.unlink(missing_ok=True)
