@@ -11,6 +11,10 @@ filter): scenarios in YAML, a compiled sampled-data loop, results in HDF5.
 
 __version__ = "0.1.0"
 
+from frictionlab.cache import configure_numba  # noqa: E402
+
+configure_numba()  # before any compiled block is imported (see frictionlab.cache)
+
 from frictionlab.config import load_scenario  # noqa: E402
 from frictionlab.results import Run, load_run, save_run  # noqa: E402
 from frictionlab.scenario import Scenario  # noqa: E402

@@ -2,10 +2,11 @@
 
     μ_j(v) = exp(−(v − v̄_j)² / (2 σ_j²)),    ζ_j(v) = μ_j(v) / Σ_i μ_i(v)
 
-The ζ_j form a partition of unity. They are evaluated with the largest exponent factored out
-(a log-sum-exp shift), which is the same quotient but stays finite where every μ_j underflows:
-far outside the centres ζ tends to the nearest centre's indicator, as the formula does in exact
-arithmetic.
+The ζ_j form a partition of unity. They are evaluated as written (paper-notes §2): where every
+μ_j underflows to 0 (|v − v̄_j| > ~38.6 σ_j for all j, e.g. |v̂| > ~20 m/s for the paper's sets),
+Σ μ_i = 0 and ζ is 0/0 = NaN, so that the loop stops there as non-finite, as an implementation of
+the formula does. (A log-sum-exp shift would stay finite and carry a noisy run on for up to seconds
+past that point: another result than the contract's.)
 """
 
 import math
@@ -14,18 +15,13 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # numpy's: 0/0 is NaN, not an exception
 def basis(v, centers, widths, out):
     """Write ζ(v) into `out`; centres v̄_j and widths σ_j in m/s."""
     n = centers.size
-    top = -np.inf
-    for j in range(n):
-        d = (v - centers[j]) / widths[j]
-        out[j] = -0.5 * d * d
-        top = max(top, out[j])
     total = 0.0
     for j in range(n):
-        out[j] = math.exp(out[j] - top)
+        out[j] = math.exp(-((v - centers[j]) ** 2) / (2.0 * widths[j] ** 2))
         total += out[j]
     for j in range(n):
         out[j] /= total

@@ -4,10 +4,11 @@ numba does not cache a kernel that receives jitted functions as arguments, so th
 out as a small module per combination (reference, estimator, controller, integrator) that imports
 each block's compiled functions as module globals; numba then inlines them and caches the kernel in
 that module's cache. The module's name carries a hash of every source file the kernel calls, so
-editing any block yields a new module and a fresh compile instead of a stale cached helper.
+editing any block yields a new module and a fresh compile.
 
 Generated modules live in `cache_dir()`: $FRICTIONLAB_CACHE_DIR, else $XDG_CACHE_HOME/frictionlab,
-else ~/.cache/frictionlab. Numba's cache goes beside them (or to $NUMBA_CACHE_DIR).
+else ~/.cache/frictionlab. Numba's cache is in a folder per version of the package's sources
+(frictionlab.cache), so that an unchanged block cannot bring back a changed helper's old code.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from pathlib import Path
 from types import ModuleType
 
 import frictionlab
+from frictionlab.cache import cache_dir
 
 # Columns of the record matrix written by the kernel, in order; blocks' channels follow them.
 CORE_COLUMNS = ("time", "position", "position_measured", "position_ref", "velocity",
@@ -110,14 +112,6 @@ from {integrator} import advance as advance
 '''
 
 CORE_SOURCES = ("lugre", "plant", "fuzzy", "kernel", "component")
-
-
-def cache_dir() -> Path:
-    root = os.environ.get("FRICTIONLAB_CACHE_DIR")
-    if root:
-        return Path(root)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "frictionlab"
 
 
 def _module_file(name: str) -> Path:

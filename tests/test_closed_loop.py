@@ -133,3 +133,20 @@ def test_nominal_mismatch_changes_the_loop():
     exact = simulate(scenario("full-state", "simulation.duration=50"))
     wrong = simulate(scenario("full-state", "simulation.duration=50", "controller.nominal.mass=12"))
     assert wrong.metrics["rms_error"] != exact.metrics["rms_error"]
+
+
+def test_the_loop_stops_where_the_fuzzy_basis_is_0_over_0():
+    """A noisy finite difference (std 4 mm at 1 ms: v̂ noise ≈ 5.7 m/s) reaches |v̂| > ~20 m/s,
+    where every Gaussian of the paper's sets underflows and ζ = μ/Σμ is 0/0: F̂ and u are NaN
+    and the run stops there, at the first such sample, as non-finite (simulation.md step 7)."""
+    sc = scenario("full-state", "estimator={kind: finite-difference}", "noise.std=0.004",
+                  "noise.seed=1", "simulation.duration=5", "output.every=1")
+    run = simulate(sc)
+    vhat = run.signals["velocity_estimate"]
+    centers = np.array(sc.controller.fuzzy.centers)
+    widths = sc.controller.fuzzy.width_array()
+    mu = np.exp(-((vhat[:, None] - centers) ** 2) / (2 * widths ** 2))
+    (first, *_) = np.flatnonzero(mu.sum(axis=1) == 0)
+    assert run.status == "diverged" and run.diverged_reason.startswith("a plant or controller state")
+    assert run.samples == first + 1 and run.diverged_at == pytest.approx((first + 1) * 1e-3, abs=1e-12)
+    assert np.isnan(run.signals["control"][first]) and np.all(np.isfinite(run.signals["control"][:first]))

@@ -12,7 +12,7 @@ PAPER_CENTERS = [-1.0, -0.5, 0.0, 0.5, 1.0]
 
 
 def test_partition_of_unity_everywhere():
-    v = np.concatenate([np.linspace(-3, 3, 601), [-1e3, -60.0, 60.0, 1e3]])
+    v = np.concatenate([np.linspace(-3, 3, 601), [-19.0, -10.0, 10.0, 19.0]])
     zeta = fuzzy.evaluate(v, PAPER_CENTERS, 0.5)
     assert np.all(zeta >= 0)
     np.testing.assert_allclose(zeta.sum(axis=1), 1.0, rtol=0, atol=1e-15)
@@ -33,8 +33,17 @@ def test_mirror_symmetry_and_peaks():
 
 
 def test_far_outside_the_nearest_set_takes_all():
-    zeta = fuzzy.evaluate([-50.0, 50.0], PAPER_CENTERS, [0.5, 0.4, 0.3, 0.4, 0.5])
-    np.testing.assert_allclose(zeta, [[1, 0, 0, 0, 0], [0, 0, 0, 0, 1]], atol=1e-150)
+    zeta = fuzzy.evaluate([-15.0, 15.0], PAPER_CENTERS, [0.5, 0.4, 0.3, 0.4, 0.5])
+    np.testing.assert_allclose(zeta, [[1, 0, 0, 0, 0], [0, 0, 0, 0, 1]], atol=1e-50)
+
+
+def test_where_every_gaussian_underflows_the_formula_is_0_over_0():
+    """exp(x) is 0 in float64 below x ≈ −745.13: with σ = 0.5 every μ_j is 0 once |v − v̄_j| >
+    sqrt(2·745.13)·0.5 ≈ 19.30 m/s for all j, and ζ = 0/0 (as the formula reads; the loop then
+    stops as non-finite)."""
+    edge = 1.0 + math.sqrt(2 * 745.2) * 0.5  # just past the underflow of the nearest set
+    assert np.all(np.isnan(fuzzy.evaluate([edge, -edge], PAPER_CENTERS, 0.5)))
+    assert np.all(np.isfinite(fuzzy.evaluate([edge - 0.05], PAPER_CENTERS, 0.5)))
 
 
 def test_default_sets_are_the_papers():

@@ -66,3 +66,57 @@ def test_disabled_jit_runs_the_same_code(tmp_path):
     plain = probe(tmp_path, {"NUMBA_DISABLE_JIT": "1"})
     assert jit["jit"] and not plain["jit"]
     assert plain["rms"] == jit["rms"] or abs(plain["rms"] - jit["rms"]) < 1e-12 * jit["rms"]
+
+
+def test_numba_cache_is_per_version_of_the_sources(tmp_path):
+    """numba keys a cached function on its own file only; a folder per hash of all sources means
+    that a changed helper (fuzzy.basis) cannot survive in an unchanged caller's cache."""
+    import shutil
+
+    import numba
+
+    from frictionlab.cache import PACKAGE, sources_digest
+
+    assert Path(numba.config.CACHE_DIR).name == sources_digest()
+    assert os.environ["NUMBA_CACHE_DIR"] == numba.config.CACHE_DIR
+    copy = tmp_path / "frictionlab"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert sources_digest(copy) == sources_digest()
+    helper = copy / "fuzzy.py"
+    helper.write_text(helper.read_text() + "\n# a change\n")
+    assert sources_digest(copy) != sources_digest()
+
+
+EDIT_PROBE = r"""
+import json, sys
+import frictionlab
+from frictionlab.config import load_scenario
+run = frictionlab.simulate(load_scenario(sys.argv[1], ["simulation.duration=2"]))
+print(json.dumps({"rms": run.metrics["rms_error"]}))
+"""
+
+
+def test_an_edited_helper_is_recompiled_into_its_unchanged_callers(tmp_path):
+    """Run a copy of the package, change fuzzy.basis (called by the adaptive-lugre controller,
+    whose file is unchanged), run again with the same caches: the change shows."""
+    import shutil
+
+    from frictionlab.cache import PACKAGE
+
+    shutil.copytree(PACKAGE, tmp_path / "src" / "frictionlab",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "src"), "NUMBA_CACHE_DIR": str(tmp_path / "n"),
+           "FRICTIONLAB_CACHE_DIR": str(tmp_path / "k")}
+    script = tmp_path / "probe.py"
+    script.write_text(EDIT_PROBE)
+
+    def rms():
+        out = subprocess.run([sys.executable, str(script), str(ROOT / "configs" / "full-state.yaml")],
+                             env=env, capture_output=True, text=True, check=True, cwd=tmp_path)
+        return json.loads(out.stdout.strip().splitlines()[-1])["rms"]
+
+    before = rms()
+    fuzzy = tmp_path / "src" / "frictionlab" / "fuzzy.py"
+    # every weight to the first set: another friction model, so another tracking error
+    fuzzy.write_text(fuzzy.read_text().replace("        out[j] /= total", "        out[j] = 1.0 if j == 0 else 0.0"))
+    assert rms() != before
