@@ -27,7 +27,9 @@ if TYPE_CHECKING:
     import h5py
 
 FORMAT, FORMAT_VERSION = "frictionlab-run", 1
-PART = re.compile(r"^\.(?P<final>.+)\.(?P<pid>\d+)\.part$")
+# temporary files while a file is written: ".<name>.frictionlab-<pid>.part" (only these are ever
+# removed as stale: a user's own ".notes.2024.part" is not ours)
+PART = re.compile(r"^\..+\.frictionlab-(?P<pid>\d{1,10})\.part$")
 
 
 def versions() -> dict[str, str]:
@@ -144,9 +146,19 @@ def check_writable(path: Path, force: bool) -> None:
         raise UserError(f"{path}: cannot write in {folder} (permission denied)")
 
 
+def part_path(path: Path) -> Path:
+    """Where `path` is written before it is renamed: `.<name>.frictionlab-<pid>.part` in its
+    folder (with a hash for the name when that would pass the file system's 255 bytes)."""
+    tag = f".frictionlab-{os.getpid()}.part"
+    name = path.name
+    if len(f".{name}{tag}".encode()) > 255:
+        name = hashlib.sha256(name.encode()).hexdigest()[:16]
+    return path.parent / f".{name}{tag}"
+
+
 def remove_stale_parts(folder: Path) -> None:
-    """Delete the `.<name>.<pid>.part` files in `folder` whose writing process is gone."""
-    for part in folder.glob(".*.part"):
+    """Delete the temporary files (`part_path`) in `folder` whose writing process is gone."""
+    for part in folder.glob(".*.frictionlab-*.part"):
         m = PART.match(part.name)
         if m is None:
             continue
@@ -154,7 +166,7 @@ def remove_stale_parts(folder: Path) -> None:
             os.kill(int(m["pid"]), 0)
         except ProcessLookupError:
             part.unlink(missing_ok=True)
-        except PermissionError:
+        except (PermissionError, OverflowError, OSError):  # alive, or not a PID of this system
             pass
 
 
@@ -165,7 +177,7 @@ def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bo
 
     path = Path(path)
     check_writable(path, force)
-    tmp = path.parent / f".{path.name}.{os.getpid()}.part"
+    tmp = part_path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_parts(path.parent)

@@ -79,13 +79,23 @@ def test_a_failed_write_leaves_no_file(tmp_path, saved, monkeypatch):
 
 def test_stale_partial_files_of_dead_writers_are_removed(tmp_path, saved):
     run, _ = saved
-    dead = tmp_path / ".old.h5.999999999.part"  # no such PID
-    alive = tmp_path / f".busy.h5.{os.getpid()}.part"
-    dead.write_bytes(b"half")
-    alive.write_bytes(b"half")
+    dead = tmp_path / ".old.h5.frictionlab-999999999.part"  # no such PID
+    alive = tmp_path / f".busy.h5.frictionlab-{os.getpid()}.part"
+    theirs = [tmp_path / ".thesis.2024.part", tmp_path / ".x.frictionlab-99999999999999999999.part"]
+    for f in [dead, alive, *theirs]:
+        f.write_bytes(b"half")
     results.save_run(run, tmp_path / "new.h5")
-    assert not dead.exists() and alive.exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == [alive.name, "new.h5"]
+    assert not dead.exists() and alive.exists()  # a user's own files, and no-PIDs, are kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([alive.name, "new.h5",
+                                                                 *(f.name for f in theirs)])
+
+
+def test_a_long_file_name_is_written(tmp_path, saved):
+    run, _ = saved
+    target = tmp_path / ("r" * 250 + ".h5")  # 253 bytes: its temporary name gets a hash
+    results.save_run(run, target)
+    assert results.load_run(target).rows == run.rows
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]
 
 
 def test_no_overwrite_without_force(tmp_path, saved):

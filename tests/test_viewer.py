@@ -442,10 +442,35 @@ def test_ctrl_c_while_logging_leaves_no_recording(cli, tmp_path, monkeypatch):
     def interrupted(*args):
         raise KeyboardInterrupt  # the user hits Ctrl-C while the rows go out
 
-    dead = tmp_path / ".old.rrd.999999999.part"  # a recording of a killed run (no such PID)
+    dead = tmp_path / ".old.rrd.frictionlab-999999999.part"  # of a killed run (no such PID)
     dead.write_bytes(b"half")
     monkeypatch.setattr(runs, "log_rows", interrupted)
     out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
     result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", rrd)
     assert result.exit_code == 130 and "interrupted" in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == []  # nor the stale one
+
+
+@pytest.mark.parametrize("command", ["run", "view", "estimate", "compare"])
+def test_rrd_is_named_rrd_and_never_a_file_the_command_reads_or_writes(cli, tmp_path, command):
+    out = tmp_path / "r.h5"
+    if command == "view":
+        assert cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+        args = ["view", out, "--rrd", out, "--force"]
+    elif command == "estimate":
+        args = ["estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", out, "--rrd", out]
+    elif command == "compare":
+        args = ["compare", CONFIGS / "paper.yaml", "-e", "true", *SHORT, "--out", tmp_path / "c",
+                "--rrd", tmp_path / "c" / "paper-true.h5", "--force"]
+    else:
+        args = ["run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", out]
+    before = sorted(tmp_path.rglob("*"))
+    result = cli(*args)
+    assert result.exit_code == 2, result.output
+    assert len(result.stderr.strip().splitlines()) == 1 and "*.rrd" in result.stderr
+    assert sorted(tmp_path.rglob("*")) == before  # nothing run, nothing touched
+    same = tmp_path / "same.rrd"
+    if command == "run":
+        again = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", same, "--rrd", same)
+        assert again.exit_code == 2 and "also a file this command" in again.stderr
+        assert not same.exists()

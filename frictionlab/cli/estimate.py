@@ -71,7 +71,7 @@ def register(app: typer.Typer) -> None:
         if rerun or rerun_connect or rrd:  # before running; rerun is imported only to log
             from frictionlab.viewer import check
 
-            check(rerun, rerun_connect, rrd, force)
+            check(rerun, rerun_connect, rrd, force, keep=[path])
         result = run_estimate(src, variants, skip=skip, max_lag=max_lag)
         save_estimation(result, path, force=force)
         if rerun or rerun_connect or rrd:

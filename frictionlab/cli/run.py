@@ -60,7 +60,9 @@ def register(app: typer.Typer) -> None:
         notify = None if quiet else err
         live = None
         if rerun or rerun_connect or rrd:  # rerun is imported only then
-            from frictionlab.viewer import Live
+            from frictionlab.viewer import Live, check
+
+            check(rerun, rerun_connect, rrd, force, keep=[path])
 
             live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)
         if live is None:

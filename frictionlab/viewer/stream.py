@@ -64,8 +64,10 @@ def _viewer_executable() -> str | None:
     return None
 
 
-def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool = False) -> str | None:
-    """`check_viewer`, and that `rrd` can be written: call it before work that precedes a Stream."""
+def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool = False,
+          keep=()) -> str | None:
+    """`check_viewer`, and that `rrd` can be written without touching the files in `keep` (the
+    results file of the run, the files being viewed): call it before any work."""
     url = check_viewer(spawn, connect)
     if url is None and rrd is None:
         raise UserError("nowhere to send the runs: pass --rerun, --rerun-connect URL or --rrd FILE")
@@ -73,6 +75,11 @@ def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool
         rrd = Path(rrd)
         if rrd.is_dir():
             raise UserError(f"{rrd}: is a folder; --rrd takes a file name, e.g. {rrd / 'run.rrd'}")
+        if rrd.suffix != ".rrd":  # which also keeps it off every results file (.h5)
+            raise UserError(f"{rrd}: a Rerun recording is named *.rrd, e.g. "
+                            f"{rrd.with_suffix('.rrd')}")
+        if any(rrd.resolve() == Path(other).resolve() for other in keep):
+            raise UserError(f"{rrd}: is also a file this command reads or writes; choose another name")
         if rrd.exists() and not force:
             raise UserError(f"{rrd}: exists; pass --force to overwrite it")
         if not rrd.parent.is_dir():
@@ -84,7 +91,7 @@ class Stream:
     """Recordings of the same id to a viewer and/or an .rrd file; a viewer going away is told once.
 
     Viewer and file have a stream each, so that a viewer that stops receiving is dropped without
-    holding up the file. The .rrd is written to `.<name>.<pid>.part` and renamed on `close`.
+    holding up the file. The .rrd is written to `results.part_path(rrd)` and renamed on `close`.
     """
 
     def __init__(self, *, spawn: bool = False, connect: str | None = None, rrd: str | Path | None = None,
@@ -111,10 +118,10 @@ class Stream:
             if blueprint is not None:  # active now, also in a viewer that shows an older layout
                 self.viewer.send_blueprint(blueprint, make_active=True, make_default=True)
         if self.rrd is not None:
-            from frictionlab.results import remove_stale_parts
+            from frictionlab.results import part_path, remove_stale_parts
 
             remove_stale_parts(self.rrd.parent)  # of killed runs, as for results files
-            self.part = self.rrd.parent / f".{self.rrd.name}.{os.getpid()}.part"
+            self.part = part_path(self.rrd)
             self.file = rr.RecordingStream("frictionlab", recording_id=rid)
             self.file.save(self.part, default_blueprint=blueprint)
 
