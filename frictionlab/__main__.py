@@ -1,5 +1,7 @@
 """`python -m frictionlab` is the `frictionlab` command."""
 
+import sys
+
 from frictionlab.cli import main
 
-main()
+sys.exit(main())

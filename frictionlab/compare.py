@@ -25,6 +25,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from frictionlab.errors import UserError
 from frictionlab.results import null_if_nan as _clean, stamped_path
 from frictionlab.scenario import Scenario
 from frictionlab.variants import Variant, parse_variants, with_variant
@@ -125,11 +126,14 @@ def default_folder(name: str, root: str | Path = "runs") -> Path:
     return stamped_path(f"compare-{name}", root, suffix="")
 
 
+MAX_SEEDS = 10_000  # runs per variant: a results file each
+
+
 def seed_list(scenario: Scenario, seeds: int) -> list[int | None]:
     """noise.seed … noise.seed + seeds − 1 for a noisy scenario; [None] (run once) if noise-free."""
+    if seeds > MAX_SEEDS:
+        raise UserError(f"--seeds must be <= {MAX_SEEDS:,} (got {seeds:,}): one results file each")
     if seeds < 1:
-        from frictionlab.errors import UserError
-
         raise UserError(f"--seeds must be >= 1 (got {seeds})")
     if scenario.noise.std == 0:
         return [None]
@@ -193,6 +197,8 @@ def compare(scenario: Scenario, variants: list[str | Variant], *, folder: str | 
     from frictionlab.config import scenario_text
     from frictionlab.results import check_writable
 
+    if workers is not None and workers < 1:
+        raise UserError(f"--workers must be >= 1 (got {workers})")
     variants = parse_variants(list(variants))
     seed_values = seed_list(scenario, seeds)
     folder = Path(folder) if folder is not None else default_folder(scenario.name)
@@ -208,7 +214,7 @@ def compare(scenario: Scenario, variants: list[str | Variant], *, folder: str | 
     warm_up((sc for _, _, sc, _ in todo), notify)
     folder.mkdir(parents=True, exist_ok=True)
 
-    workers = min(len(todo), os.cpu_count() or 1) if workers is None else max(1, workers)
+    workers = min(len(todo), os.cpu_count() or 1) if workers is None else workers
     finished: dict[int, RunResult] = {}
 
     def done(i: int, out: dict) -> None:

@@ -26,11 +26,15 @@ from pydantic import BaseModel, ConfigDict
 if TYPE_CHECKING:
     from frictionlab.scenario import Scenario
 
+# Every section of a scenario: unknown keys are errors, values are immutable, and a number is
+# finite (a NaN or an infinity in a parameter is a typo or a unit slip, never a physical value).
+SECTION = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
 
 class Component(BaseModel):
     """A scenario section that selects and parametrises one compiled block."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = SECTION
 
     kind_key: ClassVar[str]
     summary: ClassVar[str] = ""

@@ -20,6 +20,28 @@ from frictionlab.scenario import KindOf, Scenario
 Loc = tuple
 
 
+class Loader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2's booleans: only true/false are booleans, so that an
+    estimator kind `yes` or `on` stays a (wrong) name instead of becoming `true`, the oracle."""
+
+
+Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+Loader.add_implicit_resolver("tag:yaml.org,2002:bool",
+                             re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+
+
+def load_yaml(text: str, where: str):
+    """`text` as YAML (see `Loader`). Aliases (`*name`) are refused: a scenario has no use for
+    them, and nested ones can expand to gigabytes (or recurse) from a few lines."""
+    for event in yaml.parse(text, Loader=Loader):
+        if isinstance(event, yaml.AliasEvent):
+            raise UserError(f"{where}:{event.start_mark.line + 1}: YAML aliases (*{event.anchor}) "
+                            "are not supported: write the value out")
+    return yaml.load(text, Loader=Loader)  # noqa: S506  (a SafeLoader)
+
+
 def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
     """Map each key path of the composed YAML to its 1-based line; reject duplicate keys."""
     out[path] = node.start_mark.line + 1
@@ -41,8 +63,8 @@ def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
 def parse_yaml(text: str, where: str) -> tuple[dict, dict[Loc, int]]:
     """The mapping in `text` and the line of each key path in it."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        data = load_yaml(text, where)
+        node = yaml.compose(text, Loader=Loader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""
@@ -68,7 +90,7 @@ def apply_override(data: dict, assignment: str) -> Loc:
     if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", k) for k in keys):
         raise UserError(f"--set {assignment}: {dotted!r} is not a dotted path of keys")
     try:
-        value = yaml.safe_load(text) if text.strip() else None
+        value = load_yaml(text, f"--set {assignment}") if text.strip() else None
     except yaml.YAMLError:
         raise UserError(f"--set {assignment}: the value is not a YAML scalar or list") from None
     set_path(data, keys, value, f"--set {assignment}")
@@ -119,6 +141,8 @@ def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     if kind in bounds:
         limit = next(iter(ctx.values()))
         return loc, f"must be {bounds[kind]} {limit:g} (got {got!r})"
+    if kind == "finite_number":
+        return loc, f"must be a finite number (got {got!r})"
     if kind == "extra_forbidden":
         model = _model_at(root, loc[:-1], data)
         known = f" (expected one of: {', '.join(model.model_fields)})" if model else ""
@@ -156,8 +180,10 @@ def validate_model(model: type[BaseModel], data: dict, where: str,
         for err in exc.errors():
             loc, message = _describe(err, data, model)
             dotted = ".".join(map(str, loc)) or "(top level)"
+            # the --set that set this value, or created this key (a section the file does not have)
             source = next((f"--set {text}" for path, text in overrides.items()
-                           if loc[:len(path)] == path), None)
+                           if loc[:len(path)] == path
+                           or (path[:len(loc)] == loc and loc and loc not in lines)), None)
             if source is None:
                 line = next((lines[loc[:i]] for i in range(len(loc), -1, -1) if loc[:i] in lines), None)
                 source = f"{where}:{line}" if line else where

@@ -120,19 +120,24 @@ def _listed(problems: list[str]) -> list[str]:
 
 
 def missing_problems(values: np.ndarray, what: str, where: str, label, unit: str) -> list[str]:
-    """One line per run of NaN values; `label(i)` names sample i (a file line or a row)."""
+    """One line per run of missing (NaN) values; `label(i)` names sample i (a file line or a row)."""
     return [f"{where}: {_span(unit, label(a), label(b))}: {what} missing"
             for a, b in _ranges(np.flatnonzero(~np.isfinite(values)))]
 
 
 def time_problems(t: np.ndarray, where: str, label, unit: str) -> tuple[float, list[str], int]:
     """(median step, one line per run of irregular steps, their count); step i: sample i to i+1."""
-    dt = np.diff(t)
+    with np.errstate(over="ignore", invalid="ignore"):  # stamps near ±1e308 overflow their steps
+        dt = np.diff(t)
     finite = dt[np.isfinite(dt)]
-    median = float(np.median(finite)) if finite.size else math.nan
+    if not finite.size:
+        return math.nan, [f"{where}: no time step is a finite number of seconds"], dt.size
+    median = float(np.median(finite))
     if not median > 0:
         return median, [f"{where}: time stamps do not increase (median step {median:g} s)"], dt.size
-    bad = np.flatnonzero(np.isfinite(dt) & ((dt <= 0) | (np.abs(dt - median) > RTOL * median)))
+    with np.errstate(invalid="ignore"):  # a NaN step (a missing stamp) is told elsewhere
+        bad = np.flatnonzero(np.isinf(dt) | (np.isfinite(dt) & ((dt <= 0)
+                                                              | (np.abs(dt - median) > RTOL * median))))
     problems = []
     for a, b in _ranges(bad):
         lo, hi = float(dt[a:b + 1].min()), float(dt[a:b + 1].max())
@@ -206,7 +211,8 @@ def _csv_source(path: Path, time_column: str, position_column: str, velocity_col
     import csv
 
     try:
-        with open(path, newline="", encoding="utf-8") as f:
+        # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first column's name
+        with open(path, newline="", encoding="utf-8-sig") as f:
             reader = csv.reader(f)
             header = next(reader, None)
             if header is None:
@@ -231,10 +237,14 @@ def _csv_source(path: Path, time_column: str, position_column: str, velocity_col
                 for what, j in cols.items():
                     cell = row[j].strip() if j < len(row) else ""
                     try:
-                        values[what].append(float(cell) if cell else math.nan)
+                        value = float(cell) if cell else math.nan
                     except ValueError:
                         raise UserError(f"{path}:{reader.line_num}: column {wanted[what]!r}: "
                                         f"not a number ({cell!r})") from None
+                    if math.isinf(value):  # "inf", or a number beyond float64 such as 1e400
+                        raise UserError(f"{path}:{reader.line_num}: column {wanted[what]!r}: "
+                                        f"not a finite number ({cell!r})")
+                    values[what].append(value)
     except FileNotFoundError:
         raise UserError(f"{path}: no such CSV file") from None
     except (OSError, UnicodeDecodeError, csv.Error) as err:
@@ -326,8 +336,8 @@ def estimate(source: Source, variants: list[str | Variant], *, skip: float | Non
         raise UserError(f"--skip must be >= 0 and < the record's {duration:g} s (got {skip:g})")
     first = int(math.ceil(skip / ts - 1e-9))
     max_lag = SKIP_FRACTION * duration if max_lag is None else max_lag
-    if max_lag < 0:
-        raise UserError(f"--max-lag must be >= 0 s (got {max_lag:g})")
+    if not 0 <= max_lag < math.inf:
+        raise UserError(f"--max-lag must be a finite number >= 0 s (got {max_lag:g})")
     max_shift = min(int(round(max_lag / ts)), (n - first) // 4)
     checked = [(v, with_variant(source.base, v)) for v in variants]   # every error before any run
     notes = list(source.notes)
@@ -419,7 +429,11 @@ def load_estimation(path: str | Path) -> Estimation:
                             text=str(a["source_text"]))
             estimates = []
             for label in json.loads(a["variants"]):  # in the order they were given
-                variant = parse_variant(label)
+                try:
+                    variant = parse_variant(str(label))
+                except UserError as err:
+                    raise UserError(f"{path}: unreadable estimate file (its variant {label!r}: "
+                                    f"{str(err).split(': ', 1)[-1]})") from None
                 slug = variant.slug
                 ds = f["estimates"][slug]
                 vhat = ds[()]
@@ -436,6 +450,6 @@ def load_estimation(path: str | Path) -> Estimation:
                               list(json.loads(a["notes"])), path)
     except UserError:
         raise
-    except (OSError, KeyError, ValueError, TypeError) as err:
+    except (OSError, KeyError, ValueError, TypeError, RuntimeError, AttributeError) as err:
         raise UserError(f"{path}: unreadable estimate file ({err.__class__.__name__}: "
                         f"{_first_line(err)})") from None

@@ -61,6 +61,8 @@ class Registry(Generic[T]):
     def get(self, kind: str) -> T:
         """The entry for `kind`; an unknown key lists the known ones and the closest match."""
         self._load_plugins()
+        if not isinstance(kind, str):
+            raise UserError(f"expected a name, one of: {', '.join(sorted(self))} (got {kind!r})")
         try:
             return self._entries[kind]
         except KeyError:
@@ -77,7 +79,7 @@ class Registry(Generic[T]):
 
     def __contains__(self, kind: object) -> bool:
         self._load_plugins()
-        return kind in self._entries
+        return isinstance(kind, str) and kind in self._entries
 
     def __iter__(self) -> Iterator[str]:
         self._load_plugins()

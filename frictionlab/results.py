@@ -265,13 +265,37 @@ def file_format(path: str | Path) -> str | None:
 def check_format(f, path, format_: str, newest: int, what: str) -> int:
     """The format_version of the open HDF5 file `f`, if it is a `format_` file of a version this
     frictionlab reads (≤ `newest`); else a UserError naming `what` and the fix."""
-    if f.attrs.get("format") != format_:
+    found = f.attrs.get("format")
+    if found != format_:
+        others = {"frictionlab-run": "a results file of `frictionlab run`",
+                  "frictionlab-estimate": "an estimate file of `frictionlab estimate` "
+                                          "(`frictionlab view` opens it)"}
+        if found in others:
+            raise UserError(f"{path}: is {others[found]}, not a {what}")
         raise UserError(f"{path}: not a frictionlab {what} (no format = {format_!r})")
     version = int(f.attrs["format_version"])
     if version > newest:
         raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
                         f"reads ({newest}); upgrade frictionlab")
     return version
+
+
+def _check_shapes(path, signals: dict[str, np.ndarray]) -> None:
+    """Every signal has one row per /time entry; the core ones (`kernel.CORE_COLUMNS`) are there
+    and one-dimensional. Anything else is a damaged file, said in one line."""
+    from frictionlab.kernel import CORE_COLUMNS
+
+    rows = signals["time"].shape
+    for name in CORE_COLUMNS:
+        if name not in signals:
+            raise UserError(f"{path}: no /signals/{name}: not a complete results file")
+        if signals[name].ndim != 1:
+            raise UserError(f"{path}: /signals/{name} has shape {signals[name].shape}; expected "
+                            f"({rows[0]},), as /time")
+    for name, values in signals.items():
+        if values.ndim not in (1, 2) or values.shape[:1] != rows[:1]:
+            raise UserError(f"{path}: /signals/{name} has shape {values.shape}, /time {rows}: "
+                            "a damaged results file")
 
 
 def load_run(path: str | Path) -> Run:
@@ -302,9 +326,10 @@ def load_run(path: str | Path) -> Run:
 
             f["signals"].visititems(collect)
             run.rows = len(run.signals["time"])
+            _check_shapes(path, run.signals)
     except UserError:
         raise
-    except (OSError, KeyError, ValueError, TypeError) as err:
+    except (OSError, KeyError, ValueError, TypeError, RuntimeError, AttributeError) as err:
         raise UserError(f"{path}: unreadable results file ({err.__class__.__name__}: "
                         f"{_first_line(err)})") from None
     return run

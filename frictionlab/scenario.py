@@ -9,16 +9,16 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, PlainValidator, field_validator, model_validator
+from pydantic import BaseModel, Field, PlainValidator, field_validator, model_validator
 
 from frictionlab import controllers, estimators, integrators, references  # noqa: F401  (registries)
-from frictionlab.component import Component
+from frictionlab.component import SECTION, Component
 from frictionlab.errors import UserError
 from frictionlab.registry import CONTROLLERS, ESTIMATORS, INTEGRATORS, REFERENCES, Registry
 
 
 class Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = SECTION
 
 
 class KindOf:
@@ -90,11 +90,18 @@ class Noise(Section):
     seed: int = Field(1, ge=0, description="seed of numpy's PCG64 generator")
 
 
+# Sizes a run may have: beyond them a typo (a duration in ms, a sample time in s) would allocate
+# gigabytes or run for hours before anything is said.
+MAX_SAMPLES = 100_000_000        # N = duration / Ts: 28 h at 1 kHz; the noise alone is 0.8 GB
+MAX_PLANT_STEPS = 1_000_000_000  # N × substeps: minutes of loop
+MAX_RECORD_BYTES = 4 * 2**30     # the recorded signals: rows × columns × 8 B
+
+
 class Simulation(Section):
     duration: float = Field(300.0, gt=0, description="horizon [s]")
     sample_time: float = Field(0.001, gt=0, description="controller sample time Ts [s]")
     integrator: str = Field("rk4", description="plant integrator (registry key)")
-    substeps: int = Field(1, ge=1, description="plant steps per sample")
+    substeps: int = Field(1, ge=1, le=10_000, description="plant steps per sample")
     divergence_limit: float = Field(1.0e6, gt=0, description="|y| beyond this stops the run [m]")
 
     @field_validator("integrator")
@@ -105,9 +112,16 @@ class Simulation(Section):
         return key
 
     @model_validator(mode="after")
-    def _at_least_one_sample(self):
-        if round(self.duration / self.sample_time) < 1:
+    def _samples_in_range(self):
+        ratio = self.duration / self.sample_time
+        if not ratio < MAX_SAMPLES + 0.5:  # also catches an overflow to inf
+            raise ValueError(f"duration: {self.duration:g} s at sample_time {self.sample_time:g} s "
+                             f"is {ratio:.3g} samples, more than {MAX_SAMPLES:,}; check the units")
+        if round(ratio) < 1:
             raise ValueError(f"duration: must be at least one sample_time ({self.sample_time} s)")
+        if round(ratio) * self.substeps > MAX_PLANT_STEPS:
+            raise ValueError(f"substeps: {round(ratio):,} samples × {self.substeps} substeps is more "
+                             f"than {MAX_PLANT_STEPS:,} plant steps")
         return self
 
     @property
@@ -117,7 +131,7 @@ class Simulation(Section):
 
 
 class Output(Section):
-    every: int = Field(10, ge=1, description="keep every n-th sample in the results file")
+    every: int = Field(10, ge=1, le=MAX_SAMPLES, description="keep every n-th sample in the results file")
 
 
 class Metrics(Section):
@@ -140,6 +154,20 @@ class Scenario(Section):
     simulation: Simulation = Simulation()
     output: Output = Output()
     metrics: Metrics = Metrics()
+
+    @model_validator(mode="after")
+    def _record_fits(self):
+        from frictionlab.kernel import CORE_COLUMNS
+
+        columns = len(CORE_COLUMNS) + sum(x.width for x in self.estimator.internals()) + \
+            sum(x.width for x in self.controller.signals())
+        rows = -(-self.simulation.samples // self.output.every)
+        if rows * columns * 8 > MAX_RECORD_BYTES:
+            every = -(-self.simulation.samples * columns * 8 // MAX_RECORD_BYTES)
+            raise ValueError(f"output.every: {rows:,} rows × {columns} columns would record "
+                             f"{rows * columns * 8 / 2**30:.1f} GiB; keep fewer rows "
+                             f"(output.every >= {every})")
+        return self
 
     def to_dict(self) -> dict:
         """The resolved scenario as plain data (every default filled in)."""

@@ -18,8 +18,9 @@ from pathlib import Path
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, Field, model_validator
 
+from frictionlab.component import SECTION
 from frictionlab.errors import UserError
 from frictionlab.scenario import Noise
 
@@ -27,7 +28,7 @@ TWO_PI = 2.0 * math.pi
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = SECTION
 
 
 class SignalSpec(_Model):
@@ -45,7 +46,13 @@ class SignalSpec(_Model):
 
     @model_validator(mode="after")
     def _two_samples(self):
-        if round(self.duration / self.sample_time) < 2:
+        from frictionlab.scenario import MAX_SAMPLES
+
+        ratio = self.duration / self.sample_time
+        if not ratio < MAX_SAMPLES + 0.5:
+            raise ValueError(f"duration: {self.duration:g} s at sample_time {self.sample_time:g} s "
+                             f"is {ratio:.3g} samples, more than {MAX_SAMPLES:,}; check the units")
+        if round(ratio) < 2:
             raise ValueError(f"duration: must be at least two sample_time ({self.sample_time} s)")
         return self
 
@@ -132,7 +139,7 @@ def signal_from_text(text: str, where: str) -> SignalSpec:
 
     data, lines = parse_yaml(text, where)
     kind = data.get("kind")
-    if kind not in SIGNALS:
+    if not isinstance(kind, str) or kind not in SIGNALS:
         line = lines.get(("kind",), 1)
         close = difflib.get_close_matches(str(kind), SIGNALS, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""

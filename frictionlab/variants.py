@@ -79,6 +79,8 @@ def _split(text: str) -> list[str]:
 
 def parse_variant(spec: str) -> Variant:
     """`KIND[:key=value,…]` → Variant; the kind is checked later, against the registry."""
+    from frictionlab.config import load_yaml
+
     where = f"--estimator {spec}"
     kind, _, rest = spec.strip().partition(":")
     kind = kind.strip()
@@ -97,11 +99,11 @@ def parse_variant(spec: str) -> Variant:
             if key in params:
                 raise UserError(f"{where}: {key} is given twice")
             try:
-                params[key] = yaml.safe_load(text) if text.strip() else None
+                params[key] = load_yaml(text, where) if text.strip() else None
             except yaml.YAMLError:
                 raise UserError(f"{where}: {key}: the value {text!r} is not a YAML scalar "
                                 "or list") from None
-    return Variant(kind, params)
+    return Variant(kind, dict(sorted(params.items())))  # canonical: k=1,gamma=2 is gamma=2,k=1
 
 
 def parse_variants(specs: list[str] | tuple[str, ...]) -> list[Variant]:

@@ -186,3 +186,122 @@ def test_python_dash_m_and_console_script_agree(tmp_path):
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert bad.stderr.strip() == f"error: {tmp_path / 'x.yaml'}: no such scenario file"
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["run"], "error: frictionlab run: Missing argument 'scenario'."),
+    (["runn"], "error: frictionlab: No such command 'runn'. Did you mean 'run'?"),
+    (["run", PAPER, "--outt", "x.h5"], "error: frictionlab run: No such option: --outt"),
+])
+def test_usage_errors_are_one_line_too(tmp_path, args, expected):
+    done = subprocess.run([sys.executable, "-m", "frictionlab", *args], capture_output=True,
+                          text=True, cwd=tmp_path, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [done.stderr.strip()]
+    assert done.stderr.startswith(expected), done.stderr
+
+
+@pytest.mark.parametrize("override, expected", [
+    ("plant.mass=.inf", "--set plant.mass=.inf: plant.mass: must be a finite number (got inf)"),
+    ("reference.amplitude=.nan", "reference.amplitude: must be a finite number (got nan)"),
+    ("controller.fuzzy.centers=[.nan, 0]", "controller.fuzzy.centers.0: must be a finite number"),
+    ("simulation.duration=.inf", "simulation.duration: must be a finite number (got inf)"),
+    ("simulation.duration=1.0e+7", "is 1e+10 samples, more than 100,000,000; check the units"),
+    ("simulation.sample_time=1.0e-300", "samples, more than 100,000,000; check the units"),
+    ("simulation.substeps=1000000000", "simulation.substeps: must be <= 10000"),
+    ("output.every=99999999999999999999999", "output.every: must be <="),
+    ("estimator.kind=[adaptive]", "estimator.kind: expected a name, one of: adaptive, "),
+    ("controller.kind={a: 1}", "controller.kind: expected a name, one of: adaptive-lugre, pd (got {'a': 1})"),
+    ("estimator.kind=yes", "estimator.kind: unknown estimator 'yes'"),  # YAML 1.2: not `true`
+    ("estimator={kind: high-gain, epsilon: 1.0e-200}", "estimator.epsilon: must be >= 1e-09"),
+    ("foo.bar=1", "--set foo.bar=1: foo: unknown key"),  # the --set, not the file, added it
+])
+def test_unphysical_values_and_kinds_are_one_line(override, expected):
+    line = one_error_line(invoke("validate", PAPER, "--set", override))
+    assert expected in line, line
+
+
+def test_a_record_too_large_for_memory_is_refused_before_running():
+    line = one_error_line(invoke("validate", PAPER, "--set", "simulation.duration=1.0e+5",
+                                 "--set", "output.every=1"))
+    assert "output.every: 100,000,000 rows × 20 columns would record 14.9 GiB" in line
+    assert "(output.every >= 4)" in line
+
+
+def test_yaml_aliases_are_refused(bad_file):
+    # nested aliases expand exponentially ("billion laughs"); a self-reference recurses
+    line = one_error_line(invoke("validate", bad_file("a: &a [1]\nb: &b [*a, *a]\nc: [*b, *b]\n")))
+    assert line.endswith("bad.yaml:2: YAML aliases (*a) are not supported: write the value out")
+    assert "YAML aliases" in one_error_line(invoke("validate", bad_file("plant: &p {mass: *p}\n")))
+
+
+def test_json_has_no_infinity(tmp_path):
+    result = invoke("run", PAPER, "--set", "simulation.duration=0.01", "--set",
+                    "estimator={kind: levant, lipschitz: 1.0e+300}", "--out", tmp_path / "r.h5", "--json")
+    assert result.exit_code == 0, result.output
+    assert "Infinity" not in result.stdout and "NaN" not in result.stdout
+    json.loads(result.stdout)
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--workers", "0"], "--workers must be >= 1 (got 0)"),
+    (["--seeds", "100000000"], "--seeds must be <= 10,000"),
+    (["--rerun-connect", ""], "--rerun-connect: give a viewer's URL"),
+])
+def test_compare_options_out_of_range(tmp_path, args, expected):
+    line = one_error_line(invoke("compare", PAPER, "-e", "true", *SHORT, "--out", tmp_path / "c", *args))
+    assert expected in line, line
+    assert not (tmp_path / "c").exists()
+
+
+def test_the_same_variant_in_another_order_is_one_variant(tmp_path):
+    line = one_error_line(invoke("compare", PAPER, "-e", "adaptive:gamma=2,k=3", "-e",
+                                 "adaptive:k=3,gamma=2", *SHORT, "--out", tmp_path / "c"))
+    assert "the same variant as --estimator adaptive:gamma=2,k=3" in line
+
+
+def test_damaged_results_files_are_one_line(tmp_path):
+    good = tmp_path / "good.h5"
+    assert invoke("run", PAPER, *SHORT, "--out", good, "--quiet").exit_code == 0
+    cases = {}
+    for name, damage in {
+        "signals-a-dataset": lambda f: (f.__delitem__("signals"), f.create_dataset("signals", data=[1])),
+        "no-position-measured": lambda f: f["signals"].__delitem__("position_measured"),
+        "short-velocity": lambda f: (f["signals"].__delitem__("velocity"),
+                                     f["signals"].create_dataset("velocity", data=np.zeros(3))),
+    }.items():
+        path = tmp_path / f"{name}.h5"
+        path.write_bytes(good.read_bytes())
+        with h5py.File(path, "r+") as f:
+            damage(f)
+        cases[name] = path
+    for name, path in cases.items():
+        for command in (["show", path], ["view", path, "--rrd", tmp_path / f"{name}.rrd"],
+                        ["estimate", path, "-e", "kalman", "--out", tmp_path / f"{name}-e.h5"]):
+            line = one_error_line(invoke(*command))
+            assert line.startswith(f"error: {path}:"), (command, line)
+
+
+def test_show_on_an_estimate_file_says_what_it_is(tmp_path):
+    out = tmp_path / "e.h5"
+    assert invoke("estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", out).exit_code == 0
+    line = one_error_line(invoke("show", out))
+    assert "is an estimate file of `frictionlab estimate` (`frictionlab view` opens it)" in line
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("\ufefftime,position\n0,0\n0.1,1\n0.2,2\n", None),  # a byte-order mark (Excel) is fine
+    ("time,position\n0,0\n0.1,inf\n0.2,2\n", "position': not a finite number ('inf')"),
+    ("time,position\n0,0\n0.1,1e400\n0.2,2\n", "not a finite number ('1e400')"),
+    ("time,position\n-1e308,0\n1e308,1\n1.1e308,2\n", "log.csv: lines 2-3: time step inf s"),
+    ("time,position\n-1e308,0\n1e308,1\n", "no time step is a finite number of seconds"),
+])
+def test_csv_edge_cases(tmp_path, text, expected):
+    path = tmp_path / "log.csv"
+    path.write_text(text, encoding="utf-8")
+    result = invoke("estimate", path, "-e", "finite-difference", "--out", tmp_path / "e.h5")
+    if expected is None:
+        assert result.exit_code == 0, result.output
+    else:  # a line per problem, then what to do
+        assert result.exit_code == 2 and "Traceback" not in result.output
+        assert expected in result.stderr.splitlines()[0], result.stderr

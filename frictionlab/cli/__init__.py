@@ -7,6 +7,8 @@ problem on stderr and exit status 2; a diverged run is a result, not an error.
 from __future__ import annotations
 
 import functools
+import json
+import math
 import sys
 
 import typer
@@ -40,6 +42,21 @@ def err(message: str) -> None:
     typer.echo(message, err=True)
 
 
+def echo_json(data) -> None:
+    """`data` as one line of strict JSON: a NaN or an infinity (a metric of a run that blew up)
+    is null, as JSON has neither."""
+    def clean(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        return x
+
+    typer.echo(json.dumps(clean(data), allow_nan=False))
+
+
 def table(head: list[str], body: list[list[str]], left: tuple[int, ...] = (0,)) -> str:
     """A plain-text table: columns in `left` aligned left, the others (numbers) right."""
     widths = [max(len(r[i]) for r in [head] + body) for i in range(len(head))]
@@ -66,9 +83,26 @@ def register() -> typer.Typer:
     return app
 
 
-def main() -> None:
+def main() -> int:
+    """The `frictionlab` command; a usage error (a missing argument, an unknown option or
+    command) is one line and exit status 2, as every other bad input is."""
     register()
-    app(prog_name="frictionlab")
+    try:
+        code = app(prog_name="frictionlab", standalone_mode=False)
+    except typer.Exit as exit_:
+        return exit_.exit_code
+    except typer.Abort:  # Ctrl-C outside a command
+        typer.echo("interrupted", err=True)
+        return 130
+    except Exception as err:
+        # click's UsageError (typer vendors click in some versions: matched by name, not import)
+        if not any(c.__name__ == "UsageError" for c in type(err).__mro__):
+            raise
+        ctx = getattr(err, "ctx", None)
+        command = ctx.command_path if ctx is not None else "frictionlab"
+        typer.echo(f"error: {command}: {err.format_message()} (see {command} --help)", err=True)
+        return 2
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

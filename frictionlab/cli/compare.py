@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from frictionlab.cli import err, table, user_errors
+from frictionlab.cli import echo_json, err, table, user_errors
 from frictionlab.cli.run import SET_HELP
 
 ESTIMATOR_HELP = ("Estimator variant KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50 (repeatable). "
@@ -71,7 +70,7 @@ def register(app: typer.Typer) -> None:
         variants = parse_variants(estimator or [])
         sc = load_scenario(scenario, set_ or [])
         chatty = not (as_json or quiet)
-        if rerun or rerun_connect or rrd:  # before running; rerun is imported only to log
+        if rerun or rerun_connect is not None or rrd:  # before running; rerun is imported only to log
             from frictionlab.viewer import check
 
             check(rerun, rerun_connect, rrd, force)
@@ -87,7 +86,7 @@ def register(app: typer.Typer) -> None:
         except KeyboardInterrupt:
             err("interrupted; the runs that finished kept their results files")
             raise typer.Exit(130) from None
-        if rerun or rerun_connect or rrd:
+        if rerun or rerun_connect is not None or rrd:
             from frictionlab.results import load_run
             from frictionlab.viewer import show_runs
 
@@ -96,7 +95,7 @@ def register(app: typer.Typer) -> None:
                       titles=[f"{sc.name} {r.variant.label}" + (f" seed {r.seed}" if r.seed is not None
                                                                 else "") for r in result.runs])
         if as_json:
-            typer.echo(json.dumps(result.summary()))
+            echo_json(result.summary())
             return
         if not quiet:
             typer.echo(f"{sc.name}: {sc.description}".rstrip(": "))

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from frictionlab.cli import err, table, user_errors
+from frictionlab.cli import echo_json, err, table, user_errors
 from frictionlab.cli.compare import ESTIMATOR_HELP
 
 
@@ -68,19 +67,19 @@ def register(app: typer.Typer) -> None:
                           velocity_column=velocity_column, allow_irregular=allow_irregular)
         path = out if out is not None else default_path(f"estimate-{src.name}")
         check_writable(path, force)
-        if rerun or rerun_connect or rrd:  # before running; rerun is imported only to log
+        if rerun or rerun_connect is not None or rrd:  # before running; rerun is imported only to log
             from frictionlab.viewer import check
 
             check(rerun, rerun_connect, rrd, force, keep=[path])
         result = run_estimate(src, variants, skip=skip, max_lag=max_lag)
         save_estimation(result, path, force=force)
-        if rerun or rerun_connect or rrd:
+        if rerun or rerun_connect is not None or rrd:
             from frictionlab.viewer import show_estimation
 
             show_estimation(result, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force,
                             notify=err)
         if as_json:
-            typer.echo(json.dumps(result.summary()))
+            echo_json(result.summary())
             return
         typer.echo(f"{source}: {src.kind}, {src.time.size} samples at {src.sample_time:.6g} s; "
                    f"metrics after its first {result.skip:g} s, lag searched within ±{result.max_lag:g} s")

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from frictionlab.cli import err, user_errors
+from frictionlab.cli import echo_json, err, user_errors
 
 SET_HELP = "Override a scenario value before validation: dotted.path=value (repeatable)."
 
@@ -59,7 +58,7 @@ def register(app: typer.Typer) -> None:
         check_writable(path, force)
         notify = None if quiet else err
         live = None
-        if rerun or rerun_connect or rrd:  # rerun is imported only then
+        if rerun or rerun_connect is not None or rrd:  # rerun is imported only then
             from frictionlab.viewer import Live, check
 
             check(rerun, rerun_connect, rrd, force, keep=[path])
@@ -81,7 +80,7 @@ def register(app: typer.Typer) -> None:
             finally:  # the recording is complete either way
                 live.finish(result)
         if as_json:
-            typer.echo(json.dumps(result.summary()))
+            echo_json(result.summary())
         elif not quiet:
             typer.echo(f"{sc.name}: {sc.description}".rstrip(": "))
             typer.echo(format_metrics(result))

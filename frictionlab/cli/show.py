@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import typer
 
-from frictionlab.cli import user_errors
+from frictionlab.cli import echo_json, user_errors
 from frictionlab.cli.run import format_metrics
 
 
@@ -28,7 +27,7 @@ def register(app: typer.Typer) -> None:
                            frictionlab_version=run.attrs.get("frictionlab_version"),
                            signals={k: {"shape": list(v.shape), "units": run.meta[k][0]}
                                     for k, v in run.signals.items()})
-            typer.echo(json.dumps(summary))
+            echo_json(summary)
             return
         typer.echo(f"{results}  (created {run.attrs.get('created')}, frictionlab "
                    f"{run.attrs.get('frictionlab_version')})")

@@ -14,9 +14,9 @@ from typing import Literal
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, Field, field_validator, model_validator
 
-from frictionlab.component import Controller, Signal
+from frictionlab.component import SECTION, Controller, Signal
 from frictionlab.controllers.nominal import Nominal
 from frictionlab.fuzzy import basis
 from frictionlab.registry import CONTROLLERS
@@ -31,7 +31,7 @@ ZHAT, EF, WEIGHTS = 0, 1, 2
 class Fuzzy(BaseModel):
     """Gaussian fuzzy sets on the velocity axis (paper eqs. 13–15)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = SECTION
 
     centers: list[float] = Field([-1.0, -0.5, 0.0, 0.5, 1.0], min_length=1, description="v̄_j [m/s]")
     widths: float | list[float] = Field(0.5, description="σ_j, one for all or one per centre [m/s]")
@@ -54,7 +54,7 @@ class Fuzzy(BaseModel):
 
 
 class LuGreInitial(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = SECTION
 
     bristle: float = Field(0.0, description="ẑ(0) [m]")
     filter: float = Field(0.0, description="e_f(0) [m]")

@@ -1,12 +1,14 @@
 """The plant values a controller assumes (paper-notes §4: M, σ0, σ1, σ2 are known to it)."""
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
+
+from frictionlab.component import SECTION
 
 
 class NominalMass(BaseModel):
     """The mass a controller assumes; omitted: the plant's (no mismatch)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = SECTION
 
     mass: float | None = Field(None, gt=0, description="M [kg]; null: the plant's")
 

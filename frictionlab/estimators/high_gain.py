@@ -39,7 +39,8 @@ class HighGain(Estimator):
     summary = "Khalil's linear high-gain observer of order 2 (exact ZOH discretisation)"
 
     kind: Literal["high-gain"] = "high-gain"
-    epsilon: float = Field(0.01, gt=0, description="observer time scale ε [s]")
+    # bounds: beyond them α2/ε² over- or underflows in float64
+    epsilon: float = Field(0.01, ge=1e-9, le=1e6, description="observer time scale ε [s]")
     alpha1: float = Field(2.0, gt=0, description="α1, coefficient of s in s² + α1 s + α2 [-]")
     alpha2: float = Field(1.0, gt=0, description="α2, constant of s² + α1 s + α2 [-]")
 

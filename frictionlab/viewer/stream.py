@@ -31,6 +31,8 @@ def check_viewer(spawn: bool = False, connect: str | None = None) -> str | None:
         return f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"
     if connect is None:
         return None
+    if not connect.strip():
+        raise UserError(f"--rerun-connect: give a viewer's URL, e.g. {DEFAULT_URL}")
     # like `rerun --connect`: a URL, HOST:PORT or a port of this machine
     url = connect if "://" in connect else \
         f"rerun+http://{connect if ':' in connect else '127.0.0.1:' + connect}/proxy"
