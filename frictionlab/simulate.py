@@ -102,7 +102,8 @@ def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnCh
         run.rows = -(-done // every)
         if on_chunk is not None:
             on_chunk(run, first_row, run.rows)
-    run.finish(kernel.STATUS[int(status)], done, (done * ts) if status else math.nan,
+    # simulation.md: diverged_at = t_k + Ts for the last sample k = done − 1, t_k = k·Ts
+    run.finish(kernel.STATUS[int(status)], done, ((done - 1) * ts + ts) if status else math.nan,
                from_accumulators(args[-1], done, ts, x), time.perf_counter() - start)
     run.diverged_reason = kernel.REASONS[int(status)]
     return run
