@@ -474,3 +474,15 @@ def test_rrd_is_named_rrd_and_never_a_file_the_command_reads_or_writes(cli, tmp_
         again = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", same, "--rrd", same)
         assert again.exit_code == 2 and "also a file this command" in again.stderr
         assert not same.exists()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display check is Linux's")
+def test_a_display_variable_without_a_server_is_no_display(cli, tmp_path, monkeypatch):
+    monkeypatch.setenv("DISPLAY", ":9876")  # no /tmp/.X11-unix/X9876
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    out = tmp_path / "r.h5"
+    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
+    assert result.exit_code == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert "no display server at :9876" in line and "--rrd" in line
+    assert not out.exists()

@@ -20,14 +20,34 @@ NO_DISPLAY = ("no display to open a Rerun viewer on (DISPLAY and WAYLAND_DISPLAY
               "save a recording with --rrd FILE and open it where there is one: rerun FILE")
 
 
+def _display_reachable() -> bool:
+    """Whether a local X or Wayland server is there to open a window on (Linux): its socket
+    exists. A remote X display (host:N) is taken on trust."""
+    wayland = os.environ.get("WAYLAND_DISPLAY")
+    if wayland:
+        socket_path = Path(wayland) if wayland.startswith("/") else \
+            Path(os.environ.get("XDG_RUNTIME_DIR", "/run/user/%d" % os.getuid())) / wayland
+        if socket_path.exists():
+            return True
+    display = os.environ.get("DISPLAY", "")
+    if not display:
+        return False
+    host, _, number = display.rpartition(":")
+    if host not in ("", "unix"):
+        return True
+    number = number.split(".")[0]
+    return number.isdigit() and Path(f"/tmp/.X11-unix/X{number}").exists()
+
+
 def check_viewer(spawn: bool = False, connect: str | None = None) -> str | None:
     """Fail (UserError) before any work if the viewer asked for cannot be reached; the gRPC URL."""
     if spawn and connect:
         raise UserError("--rerun spawns a viewer, --rerun-connect uses a running one: pass one of them")
     if spawn:
-        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
-                                                      or os.environ.get("WAYLAND_DISPLAY")):
-            raise UserError(NO_DISPLAY)
+        if sys.platform.startswith("linux") and not _display_reachable():
+            display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            raise UserError(NO_DISPLAY if not display else NO_DISPLAY.replace(
+                "(DISPLAY and WAYLAND_DISPLAY are unset)", f"(no display server at {display})"))
         return f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"
     if connect is None:
         return None
