@@ -21,7 +21,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_validator
 
 if TYPE_CHECKING:
     from frictionlab.scenario import Scenario
@@ -31,10 +31,24 @@ if TYPE_CHECKING:
 SECTION = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-class Component(BaseModel):
-    """A scenario section that selects and parametrises one compiled block."""
+class Section(BaseModel):
+    """A part of a scenario (or of a signal spec): the `SECTION` rules, and a number is a number,
+    not a YAML boolean (`mass: true` is a typo, never 1 kg)."""
 
     model_config = SECTION
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_booleans_for_numbers(cls, data):
+        if isinstance(data, dict):
+            for name, field in cls.model_fields.items():
+                if field.annotation in (float, int) and isinstance(data.get(name), bool):
+                    raise ValueError(f"{name}: expected a number (got {data[name]!r})")
+        return data
+
+
+class Component(Section):
+    """A scenario section that selects and parametrises one compiled block."""
 
     kind_key: ClassVar[str]
     summary: ClassVar[str] = ""

@@ -9,16 +9,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import BaseModel, Field, PlainValidator, field_validator, model_validator
+from pydantic import Field, PlainValidator, field_validator, model_validator
 
 from frictionlab import controllers, estimators, integrators, references  # noqa: F401  (registries)
-from frictionlab.component import SECTION, Component
+from frictionlab.component import Component, Section
 from frictionlab.errors import UserError
 from frictionlab.registry import CONTROLLERS, ESTIMATORS, INTEGRATORS, REFERENCES, Registry
-
-
-class Section(BaseModel):
-    model_config = SECTION
 
 
 class KindOf:

@@ -18,20 +18,16 @@ from pathlib import Path
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, Field, model_validator
+from pydantic import Field, model_validator
 
-from frictionlab.component import SECTION
+from frictionlab.component import Section
 from frictionlab.errors import UserError
 from frictionlab.scenario import Noise
 
 TWO_PI = 2.0 * math.pi
 
 
-class _Model(BaseModel):
-    model_config = SECTION
-
-
-class SignalSpec(_Model):
+class SignalSpec(Section):
     """What every signal has: a name, the sampling, an offset and the measurement noise."""
 
     summary: ClassVar[str] = ""
@@ -106,7 +102,7 @@ class Chirp(SignalSpec):
         return a * s + self.offset, a * w * c, a * (TWO_PI * rate * c - w * w * s)
 
 
-class SineTerm(_Model):
+class SineTerm(Section):
     amplitude: float = Field(description="A_i [m]")
     frequency: float = Field(gt=0, description="f_i [Hz]")
     phase: float = Field(0.0, description="φ_i [rad]")

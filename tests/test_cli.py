@@ -215,6 +215,7 @@ def test_usage_errors_are_one_line_too(tmp_path, args, expected):
     ("estimator.kind=yes", "estimator.kind: unknown estimator 'yes'"),  # YAML 1.2: not `true`
     ("estimator={kind: high-gain, epsilon: 1.0e-200}", "estimator.epsilon: must be >= 1e-09"),
     ("foo.bar=1", "--set foo.bar=1: foo: unknown key"),  # the --set, not the file, added it
+    ("plant.mass=true", "--set plant.mass=true: plant.mass: expected a number (got True)"),  # not 1 kg
 ])
 def test_unphysical_values_and_kinds_are_one_line(override, expected):
     line = one_error_line(invoke("validate", PAPER, "--set", override))

@@ -14,9 +14,9 @@ from typing import Literal
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from frictionlab.component import SECTION, Controller, Signal
+from frictionlab.component import Controller, Section, Signal
 from frictionlab.controllers.nominal import Nominal
 from frictionlab.fuzzy import basis
 from frictionlab.registry import CONTROLLERS
@@ -28,10 +28,8 @@ BASIS = 12  # centres then widths follow
 ZHAT, EF, WEIGHTS = 0, 1, 2
 
 
-class Fuzzy(BaseModel):
+class Fuzzy(Section):
     """Gaussian fuzzy sets on the velocity axis (paper eqs. 13–15)."""
-
-    model_config = SECTION
 
     centers: list[float] = Field([-1.0, -0.5, 0.0, 0.5, 1.0], min_length=1, description="v̄_j [m/s]")
     widths: float | list[float] = Field(0.5, description="σ_j, one for all or one per centre [m/s]")
@@ -53,9 +51,7 @@ class Fuzzy(BaseModel):
         return np.broadcast_to(np.asarray(self.widths, dtype=float), (len(self.centers),)).copy()
 
 
-class LuGreInitial(BaseModel):
-    model_config = SECTION
-
+class LuGreInitial(Section):
     bristle: float = Field(0.0, description="ẑ(0) [m]")
     filter: float = Field(0.0, description="e_f(0) [m]")
     weights: float | list[float] = Field(0.0, description="k̂(0), one for all or one per centre [s/m]")

@@ -1,14 +1,12 @@
 """The plant values a controller assumes (paper-notes §4: M, σ0, σ1, σ2 are known to it)."""
 
-from pydantic import BaseModel, Field
+from pydantic import Field
 
-from frictionlab.component import SECTION
+from frictionlab.component import Section
 
 
-class NominalMass(BaseModel):
+class NominalMass(Section):
     """The mass a controller assumes; omitted: the plant's (no mismatch)."""
-
-    model_config = SECTION
 
     mass: float | None = Field(None, gt=0, description="M [kg]; null: the plant's")
 

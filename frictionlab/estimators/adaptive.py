@@ -22,17 +22,15 @@ from typing import Literal
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, Field
+from pydantic import Field
 
-from frictionlab.component import SECTION, Estimator, Signal
+from frictionlab.component import Estimator, Section, Signal
 from frictionlab.registry import ESTIMATORS
 
 Y_HAT, THETA, EPS = 0, 1, 2
 
 
-class AdaptiveInitial(BaseModel):
-    model_config = SECTION
-
+class AdaptiveInitial(Section):
     theta: float = Field(0.0, description="θ̂_T(0), the initial velocity estimate [m/s]")
     epsilon: float = Field(0.0, ge=0, description="ε̂_T(0), the initial switching gain [m/s]")
     y_hat: float | None = Field(None, description="ŷ_T(0) [m]; null: the first measurement")
