@@ -7,12 +7,15 @@ of writers that no longer run are removed by the next write in that folder.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
 import os
 import platform
 import re
+import signal
+import threading
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -173,11 +176,36 @@ def remove_stale_parts(folder: Path) -> None:
 def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bool = False) -> Path:
     """Create the HDF5 file `path` with `write(file)`, atomically: a temporary file in the same
     folder, renamed when complete. An existing file is replaced only with `force`."""
-    import h5py
-
     path = Path(path)
     check_writable(path, force)
     tmp = part_path(path)
+    with _ctrl_c_after():
+        _write_atomically(path, tmp, write, force)
+    return path
+
+
+@contextlib.contextmanager
+def _ctrl_c_after():
+    """Hold a Ctrl-C (SIGINT) until the block is done, then raise it: one that lands inside h5py's
+    own clean-up is swallowed there, and the command would go on as if never interrupted. The
+    write takes well under a second; the file it completes is kept."""
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:  # a background job ignores it
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def _write_atomically(path: Path, tmp: Path, write, force: bool) -> None:
+    import h5py
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_parts(path.parent)
@@ -200,7 +228,6 @@ def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bo
                         f"{_first_line(err)})") from None
     finally:
         tmp.unlink(missing_ok=True)
-    return path
 
 
 def save_run(run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip") -> Path:

@@ -123,3 +123,21 @@ def test_newer_format_is_refused(tmp_path, saved):
         f.attrs["format_version"] = 99
     with pytest.raises(UserError, match="format_version 99 is newer"):
         frictionlab.load_run(copy)
+
+
+def test_ctrl_c_during_the_write_is_held_until_the_file_is_complete(tmp_path, saved, monkeypatch):
+    import signal
+
+    run, _ = saved
+    real = results._write
+
+    def interrupted(f, run, compression):
+        os.kill(os.getpid(), signal.SIGINT)  # the user hits Ctrl-C mid-write
+        real(f, run, compression)
+
+    monkeypatch.setattr(results, "_write", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        results.save_run(run, tmp_path / "r.h5")
+    assert results.load_run(tmp_path / "r.h5").rows == run.rows  # complete, then interrupted
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.h5"]
+    assert signal.getsignal(signal.SIGINT) is not None  # the previous handler is back
