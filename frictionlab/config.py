@@ -21,8 +21,9 @@ Loc = tuple
 
 
 class Loader(yaml.SafeLoader):
-    """PyYAML's safe loader with YAML 1.2's booleans: only true/false are booleans, so that an
-    estimator kind `yes` or `on` stays a (wrong) name instead of becoming `true`, the oracle."""
+    """PyYAML's safe loader with YAML 1.2's booleans and floats: only true/false are booleans, so
+    that an estimator kind `yes` or `on` stays a (wrong) name instead of becoming `true`, the
+    oracle; 1e-5 is a float."""
 
 
 Loader.yaml_implicit_resolvers = {
@@ -30,6 +31,11 @@ Loader.yaml_implicit_resolvers = {
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
 Loader.add_implicit_resolver("tag:yaml.org,2002:bool",
                              re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+# YAML 1.2's floats too: 1e-5 and 1e+20 are numbers (YAML 1.1 wants a dot, and reads them as text,
+# which pydantic would convert anyway, but a variant's label would keep the spelling)
+Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                             re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+                             list("-+0123456789."))
 
 
 def load_yaml(text: str, where: str):

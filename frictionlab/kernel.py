@@ -153,7 +153,14 @@ def load_generated(name: str, text: str) -> ModuleType:
     """Import the generated module `name` with source `text` from `cache_dir()/kernels`, writing
     it first if it is not there (its name carries the hash of what it depends on)."""
     path = cache_dir() / "kernels" / f"{name}.py"
-    _write_once(path, text)
+    try:
+        _write_once(path, text)
+    except OSError as err:
+        from frictionlab.errors import UserError
+
+        raise UserError(f"{cache_dir()}: cannot keep compiled kernels there ({err.__class__.__name__}: "
+                        f"{err.strerror or err}); set FRICTIONLAB_CACHE_DIR to a folder you can "
+                        "write") from None
     spec = importlib.util.spec_from_file_location(f"frictionlab_kernels.{name}", path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module

@@ -138,6 +138,10 @@ def null_if_nan(x):
 def check_writable(path: Path, force: bool) -> None:
     """Fail before simulating if the result could not be saved under `path`."""
     path = Path(path)
+    too_long = [part for part in path.parts if len(part.encode()) > 255]
+    if too_long:
+        raise UserError(f"{too_long[0][:40]}…: a file or folder name of {len(too_long[0].encode())} "
+                        "bytes; the limit is 255")
     if path.is_dir():
         raise UserError(f"{path}: is a directory; give a file name for the results")
     if path.exists() and not force:

@@ -94,7 +94,7 @@ MAX_RECORD_BYTES = 4 * 2**30     # the recorded signals: rows × columns × 8 B
 
 
 class Simulation(Section):
-    duration: float = Field(300.0, gt=0, description="horizon [s]")
+    duration: float = Field(300.0, gt=0, le=1e9, description="horizon [s]")
     sample_time: float = Field(0.001, gt=0, description="controller sample time Ts [s]")
     integrator: str = Field("rk4", description="plant integrator (registry key)")
     substeps: int = Field(1, ge=1, le=10_000, description="plant steps per sample")

@@ -71,9 +71,10 @@ def register(app: typer.Typer) -> None:
         sc = load_scenario(scenario, set_ or [])
         chatty = not (as_json or quiet)
         if rerun or rerun_connect is not None or rrd:  # before running; rerun is imported only to log
+            from frictionlab.compare import seed_list
             from frictionlab.viewer import check
 
-            check(rerun, rerun_connect, rrd, force)
+            check(rerun, rerun_connect, rrd, force, runs=len(variants) * len(seed_list(sc, seeds)))
 
         def on_run(r):
             if chatty:

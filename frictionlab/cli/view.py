@@ -33,8 +33,7 @@ def register(app: typer.Typer) -> None:
 
         spawn = rerun or (rrd is None and rerun_connect is None)
         check_viewer(spawn, rerun_connect)  # before reading anything
-        if rrd is not None:
-            check(spawn, rerun_connect, rrd, force, keep=results)
+        check(spawn, rerun_connect, rrd, force, keep=results, runs=len(results))
         estimates = [path for path in results if file_format(path) == ESTIMATE_FORMAT]
         if estimates:
             if len(results) > 1:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from frictionlab.viewer._sdk import rerun
-from frictionlab.viewer.layout import log_signals
+from frictionlab.viewer.layout import MAX_SECONDS, log_signals
 from frictionlab.viewer.stream import Stream
 from frictionlab.viewer.style import PALETTE, ROLE, SERIES, style, unique
 from frictionlab.viewer.views import series_view, time_axis
@@ -21,17 +21,25 @@ def estimation_signals(result) -> dict[str, dict[str, np.ndarray]]:
     """{entity: signals} of an `Estimation`: the record, and per variant v_hat, its error v_hat − v
     (with a ground truth) and its internals."""
     src = result.source
-    record = {"time": src.time, "position": src.position}
+    time = src.time - origin(result)
+    record = {"time": time, "position": src.position}
     if src.velocity is not None:
         record["velocity"] = src.velocity
     out = {f"{ESTIMATE}/input": record}
     for e, path in zip(result.estimates, _estimate_paths(result)):
-        signals = {"time": src.time, "v_hat": e.vhat}
+        signals = {"time": time, "v_hat": e.vhat}
         if src.velocity is not None:
             signals["error"] = e.vhat - src.velocity
         signals.update(e.internals)
         out[path] = signals
     return out
+
+
+def origin(result) -> float:
+    """Where the recording's time axis starts: 0, or the first time stamp when the stamps (Unix
+    times, say) are too large for rerun's nanoseconds (`layout.MAX_SECONDS`)."""
+    t = result.source.time
+    return float(t[0]) if t.size and not np.max(np.abs(t)) < MAX_SECONDS / 2 else 0.0
 
 
 def _estimate_paths(result) -> list[str]:
@@ -47,6 +55,8 @@ def estimation_markdown(result) -> str:
              f"±{result.max_lag:g} s", ""]
     if result.path is not None:
         lines += [f"**results:** `{result.path}`", ""]
+    if origin(result):
+        lines += [f"**time axis:** seconds since the first stamp, t = {origin(result):.17g} s", ""]
     lines += [f"- note: {note}" for note in result.notes] + [""]
     lines += ["| estimator | rms_error [m/s] | max_error [m/s] | lag [s] | not finite from [s] |",
               "|---|---:|---:|---:|---:|"]
@@ -64,7 +74,8 @@ def estimation_blueprint(result):
     rr = rerun()
     rrb = rr.blueprint
     src = result.source
-    axis = time_axis(float(src.time[-1]), float(src.time[0])) if src.time.size else None
+    shift = origin(result)
+    axis = time_axis(float(src.time[-1]) - shift, float(src.time[0]) - shift) if src.time.size else None
     record = f"{ESTIMATE}/input"
     variants = [(i, e, path)
                 for i, (e, path) in enumerate(zip(result.estimates, _estimate_paths(result)))]

@@ -21,6 +21,7 @@ from frictionlab.viewer._sdk import rerun
 # rows per send_columns call: rerun encodes a 300,000-row chunk slower than 30 of 10,000
 # (and encodes one while the next is sent)
 CHUNK_ROWS = 10_000
+MAX_SECONDS = 9.2e9  # rerun's times are int64 nanoseconds: |t| < 2**63 ns ≈ 9.22e9 s
 ARCHETYPE = "frictionlab"  # the components of a run's entity are "frictionlab:..."
 SIGNALS = f"{ARCHETYPE}:signals"  # its one-column signals, one struct per row
 
@@ -46,6 +47,8 @@ def _in_struct(name: str, width: int) -> bool:
 
 def _time_column(t: np.ndarray):
     rr = rerun()
+    if t.size and not np.max(np.abs(t)) < MAX_SECONDS:
+        raise ValueError(f"times up to {np.max(np.abs(t)):g} s do not fit rerun's int64 nanoseconds")
     return rr.TimeColumn("time", duration=np.round(t * 1e9).astype(np.int64).astype("timedelta64[ns]"))
 
 

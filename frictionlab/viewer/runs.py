@@ -166,7 +166,7 @@ def show_runs(runs, *, spawn: bool = False, connect: str | None = None, rrd=None
     layout = blueprint([(label, slug, signals_of(run)) for run, (label, slug) in zip(runs, names)],
                        horizon)
     stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
-                    blueprint=layout)
+                    blueprint=layout, runs=len(runs))
     stream.run(lambda rec: log_runs(runs, rec, [label for label, _ in names]))
     return names
 

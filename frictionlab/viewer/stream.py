@@ -86,15 +86,32 @@ def _viewer_executable() -> str | None:
     return None
 
 
+# The most runs one recording overlays: rerun 0.41's viewer failed to open a recording of this
+# layout with 31-36 runs now and then, and with 40 or more every time (a visualizer per run and
+# signal in every view makes the blueprint 5.7 MB for 50 runs).
+MAX_RUNS = 24
+
+
 def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool = False,
-          keep=()) -> str | None:
+          keep=(), runs: int = 1) -> str | None:
     """`check_viewer`, and that `rrd` can be written without touching the files in `keep` (the
-    results file of the run, the files being viewed): call it before any work."""
+    results file of the run, the files being viewed), and that `runs` can be overlaid: call it
+    before any work."""
+    if runs > MAX_RUNS:
+        raise UserError(f"{runs} runs in one recording: the Rerun viewer does not open more than "
+                        f"about 30 overlaid; show at most {MAX_RUNS} (fewer variants or seeds, or "
+                        "`frictionlab view` of some of the results files)")
     url = check_viewer(spawn, connect)
     if url is None and rrd is None:
         raise UserError("nowhere to send the runs: pass --rerun, --rerun-connect URL or --rrd FILE")
+    if not rerun().RecordingStream("frictionlab").is_enabled():
+        raise UserError("Rerun logging is off (RERUN=off in the environment); unset RERUN to "
+                        "use --rerun, --rerun-connect or --rrd")
     if rrd is not None:
         rrd = Path(rrd)
+        if len(rrd.name.encode()) > 255:
+            raise UserError(f"{rrd.name[:40]}…: a file name of {len(rrd.name.encode())} bytes; "
+                            "the limit is 255")
         if rrd.is_dir():
             raise UserError(f"{rrd}: is a folder; --rrd takes a file name, e.g. {rrd / 'run.rrd'}")
         if rrd.suffix != ".rrd":  # which also keeps it off every results file (.h5)
@@ -117,16 +134,13 @@ class Stream:
     """
 
     def __init__(self, *, spawn: bool = False, connect: str | None = None, rrd: str | Path | None = None,
-                 force: bool = False, blueprint=None, notify=None):
-        url = check(spawn, connect, rrd, force)
+                 force: bool = False, blueprint=None, notify=None, runs: int = 1):
+        url = check(spawn, connect, rrd, force, runs=runs)
         self.rrd = Path(rrd) if rrd is not None else None
         self.notify, self.flushed = notify, time.perf_counter()
         rr = rerun()
         rid = str(uuid.uuid4())
         self.viewer = self.file = self.file_error = None
-        if not rr.RecordingStream("frictionlab", recording_id=rid).is_enabled():
-            raise UserError("Rerun logging is off (RERUN=off in the environment); unset RERUN to "
-                            "use --rerun, --rerun-connect or --rrd")
         if url is not None:
             self.viewer = rr.RecordingStream("frictionlab", recording_id=rid)
             if spawn:
@@ -184,7 +198,15 @@ class Stream:
             pass
 
     def close(self) -> None:
-        """Flush what is left, end the streams, and put the .rrd under its name (or raise why not)."""
+        """Flush what is left, end the streams, and put the .rrd under its name (or raise why not);
+        interrupted (Ctrl-C), `abort`."""
+        try:
+            self._close()
+        except KeyboardInterrupt:
+            self.abort()
+            raise
+
+    def _close(self) -> None:
         if self.viewer is not None:
             try:
                 self.viewer.flush(timeout_sec=30)

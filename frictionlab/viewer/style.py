@@ -32,7 +32,8 @@ def unique(titles: list[str]) -> list[tuple[str, str]]:
     """(label, path part) per title, " #2", " #3" added to repeats."""
     out, seen = [], set()
     for title in titles:
-        base = re.sub(r"[^A-Za-z0-9_.-]+", "-", title).strip("-") or "run"
+        # "+" would need escaping in an entity path; dropped, 1e+20 stays apart from 1e-20
+        base = re.sub(r"[^A-Za-z0-9_.-]+", "-", title.replace("+", "")).strip("-") or "run"
         label, slug, i = title, base, 1
         while slug in seen:
             i += 1
