@@ -424,7 +424,13 @@ def load_estimation(path: str | Path) -> Estimation:
             time = f["time"][()]
             velocity = f["input/velocity"][()] if "velocity" in f["input"] else None
             source_path = Path(str(a["source"]))
-            source = Source(str(a["source_kind"]), source_path, source_path.stem, time,
+            name = source_path.stem
+            if str(a["source_kind"]) == "signal":  # named as `_signal_source` names it
+                import yaml
+
+                spec = yaml.load(str(a["source_text"]), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+                name = str(spec.get("name") or name) if isinstance(spec, dict) else name
+            source = Source(str(a["source_kind"]), source_path, name, time,
                             f["input/position"][()], velocity, float(a["sample_time"]),
                             text=str(a["source_text"]))
             estimates = []

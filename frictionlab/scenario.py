@@ -7,6 +7,7 @@ valid section with no edit here.
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Any
 
 from pydantic import Field, PlainValidator, field_validator, model_validator
@@ -150,6 +151,27 @@ class Scenario(Section):
     simulation: Simulation = Simulation()
     output: Output = Output()
     metrics: Metrics = Metrics()
+
+    @model_validator(mode="after")
+    def _signals_are_named(self):
+        """The channels a block records (a plugin's too) are names the results file, the open-loop
+        estimate file and the viewer can all hold: distinct identifiers, one column or more."""
+        from frictionlab.kernel import CORE_COLUMNS
+
+        for section, block, signals, taken in (
+                ("estimator", self.estimator, self.estimator.internals(), {"v_hat", "error", "time"}),
+                ("controller", self.controller, self.controller.signals(), set(CORE_COLUMNS))):
+            seen = set(taken)
+            for signal in signals:
+                name = signal.name
+                problem = ("is not a name of letters, digits and _" if not re.fullmatch(
+                    r"[A-Za-z_][A-Za-z0-9_]*", name) else "is taken" if name in seen else
+                    "has no column" if signal.width < (0 if section == "controller" else 1) else None)
+                if problem:
+                    raise ValueError(f"{section}.kind: {block.kind!r} records a signal {name!r} that "
+                                     f"{problem} ({block.module_name()}); fix the block")
+                seen.add(name)
+        return self
 
     @model_validator(mode="after")
     def _record_fits(self):

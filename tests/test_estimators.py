@@ -380,3 +380,27 @@ def test_closed_loop_smoke(kind, make_scenario):
     assert run.metrics["rms_velocity_error"] < 0.05
     for signal in run.scenario.estimator.internals():
         assert np.all(np.isfinite(run.signals[f"estimator/{signal.name}"]))
+
+
+@pytest.mark.parametrize("name, problem", [("a/b", "is not a name"), ("", "is not a name"),
+                                           ("v_hat", "is taken"), ("time", "is taken")])
+def test_a_block_whose_signals_cannot_be_stored_is_refused(monkeypatch, name, problem):
+    """A plugin's internals become HDF5 datasets, estimate-file fields and viewer selectors:
+    distinct identifiers, not the estimate layout's own v_hat, error and time."""
+    from typing import Literal
+
+    from frictionlab.component import Signal
+    from frictionlab.config import validate
+    from frictionlab.errors import UserError
+    from frictionlab.estimators.finite_difference import FiniteDifference
+    from frictionlab.registry import ESTIMATORS
+
+    class Odd(FiniteDifference):
+        kind: Literal["odd"] = "odd"
+
+        def internals(self):
+            return (Signal(name, "m", "an internal"),)
+
+    monkeypatch.setitem(ESTIMATORS._entries, "odd", Odd)
+    with pytest.raises(UserError, match=f"estimator.kind: 'odd' records a signal {name!r} that {problem}"):
+        validate({"estimator": {"kind": "odd"}}, "x.yaml")

@@ -5,6 +5,7 @@ viewer binary of the rerun-sdk wheel) and kill it by its pid.
 """
 
 import json
+import math
 import socket
 import subprocess
 import sys
@@ -486,3 +487,49 @@ def test_a_display_variable_without_a_server_is_no_display(cli, tmp_path, monkey
     (line,) = result.stderr.strip().splitlines()
     assert "no display server at :9876" in line and "--rrd" in line
     assert not out.exists()
+
+
+def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_path):
+    """rerun's times are int64 ns (|t| < 9.2e9 s): a record stamped 1e10 s and on is logged from 0."""
+    t = 1e10 + np.arange(500) * 0.01
+    path = tmp_path / "unix.csv"
+    path.write_text("time,position\n" + "".join(f"{x:.2f},{0.1 * math.sin(x - 1e10):.6f}\n" for x in t))
+    rrd = tmp_path / "u.rrd"
+    result = cli("estimate", path, "-e", "kalman", "--out", tmp_path / "u.h5", "--rrd", rrd)
+    assert result.exit_code == 0, result.output
+    entities, static = read_rrd(rrd)
+    got_t = entities["/estimate/input"]["position"][0]
+    np.testing.assert_allclose(got_t, np.round((t - t[0]) * 1e9), atol=1e3)  # float64 at 1e10 s
+    (text,) = static["/estimate/summary"]["TextDocument:text"]
+    assert "seconds since the first stamp, t = 10000000000 s" in text
+
+
+def test_too_many_runs_for_one_recording_are_refused_before_running(cli, tmp_path):
+    result = cli("compare", CONFIGS / "compare-noisy.yaml", *SHORT, "--seeds", 13, "-e", "true",
+                 "-e", "kalman", "--out", tmp_path / "c", "--rrd", tmp_path / "c.rrd")
+    assert result.exit_code == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert "26 runs in one recording" in line and "at most 24" in line
+    assert not (tmp_path / "c").exists()
+
+
+def test_rerun_off_is_refused_before_running(cli, tmp_path, monkeypatch):
+    monkeypatch.setenv("RERUN", "off")
+    for args in (["compare", CONFIGS / "paper.yaml", "-e", "true", *SHORT, "--out", tmp_path / "c"],
+                 ["estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", tmp_path / "e.h5"],
+                 ["run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "r.h5"]):
+        result = cli(*args, "--rrd", tmp_path / "x.rrd")
+        assert result.exit_code == 2 and "Rerun logging is off" in result.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_plus_in_a_label_does_not_merge_variants(cli, tmp_path):
+    rrd = tmp_path / "c.rrd"
+    result = cli("compare", CONFIGS / "paper.yaml", "-e", "levant:lipschitz=1e+20", "-e",
+                 "levant:lipschitz=1e-20", *SHORT, "--out", tmp_path / "c", "--rrd", rrd, "--json")
+    assert result.exit_code == 0, result.output
+    entities, _ = read_rrd(rrd)
+    assert set(entities) == {"/runs/paper-levant-lipschitz-1.0e20", "/runs/paper-levant-lipschitz-1.0e-20"}
+    again = cli("compare", CONFIGS / "paper.yaml", "-e", "levant:lipschitz=1e20", "-e",
+                "levant:lipschitz=1e+20", *SHORT, "--out", tmp_path / "d")
+    assert again.exit_code == 2 and "the same variant" in again.stderr  # one number, two spellings
