@@ -533,3 +533,14 @@ def test_a_plus_in_a_label_does_not_merge_variants(cli, tmp_path):
     again = cli("compare", CONFIGS / "paper.yaml", "-e", "levant:lipschitz=1e20", "-e",
                 "levant:lipschitz=1e+20", *SHORT, "--out", tmp_path / "d")
     assert again.exit_code == 2 and "the same variant" in again.stderr  # one number, two spellings
+
+
+def test_repeated_noisy_runs_are_labelled_by_their_seed():
+    from frictionlab.viewer import labels
+
+    noisy = [{"name": "c", "estimator": {"kind": "kalman"}, "noise": {"std": 0.01, "seed": s}}
+             for s in (10, 2)]
+    clean = [{"name": "c", "estimator": {"kind": "true"}, "noise": {"std": 0.0, "seed": 1}}] * 2
+    assert labels(noisy + clean) == [("c kalman seed 10", "c-kalman-seed-10"),
+                                     ("c kalman seed 2", "c-kalman-seed-2"),
+                                     ("c true", "c-true"), ("c true #2", "c-true-2")]

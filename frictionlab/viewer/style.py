@@ -23,9 +23,19 @@ PALETTE = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189), (255, 
 
 
 def labels(scenarios) -> list[tuple[str, str]]:
-    """(label, path part) per scenario (a validated Scenario or its dict): name + estimator kind."""
-    return unique([f"{sc['name']} {sc['estimator']['kind']}" if isinstance(sc, dict)
-                   else f"{sc.name} {sc.estimator.kind}" for sc in scenarios])
+    """(label, path part) per scenario (a validated Scenario or its dict): name + estimator kind,
+    and " seed N" where that alone would repeat and the runs are noisy with different seeds (the
+    runs of a `compare --seeds`)."""
+    data = [sc if isinstance(sc, dict) else sc.model_dump(mode="json") for sc in scenarios]
+    titles = [f"{sc['name']} {sc['estimator']['kind']}" for sc in data]
+    noise = [sc.get("noise") or {} for sc in data]
+    for title in set(titles):
+        group = [i for i, t in enumerate(titles) if t == title]
+        seeds = {noise[i].get("seed") for i in group}
+        if len(group) > 1 and len(seeds) > 1 and all((noise[i].get("std") or 0) > 0 for i in group):
+            for i in group:
+                titles[i] = f"{title} seed {noise[i].get('seed')}"
+    return unique(titles)
 
 
 def unique(titles: list[str]) -> list[tuple[str, str]]:
