@@ -544,3 +544,11 @@ def test_repeated_noisy_runs_are_labelled_by_their_seed():
     assert labels(noisy + clean) == [("c kalman seed 10", "c-kalman-seed-10"),
                                      ("c kalman seed 2", "c-kalman-seed-2"),
                                      ("c true", "c-true"), ("c true #2", "c-true-2")]
+
+
+def test_every_run_a_recording_holds_has_its_own_colour():
+    from frictionlab.viewer.stream import MAX_RUNS
+    from frictionlab.viewer.style import colour
+
+    colours = [colour(i) for i in range(MAX_RUNS)]
+    assert len(set(colours)) == MAX_RUNS and all(0 <= c <= 255 for rgb in colours for c in rgb)

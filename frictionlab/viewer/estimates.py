@@ -11,7 +11,8 @@ import numpy as np
 from frictionlab.viewer._sdk import rerun
 from frictionlab.viewer.layout import MAX_SECONDS, log_signals
 from frictionlab.viewer.stream import Stream
-from frictionlab.viewer.style import PALETTE, ROLE, SERIES, style, unique
+from frictionlab.viewer.style import ROLE, SERIES, style, unique
+from frictionlab.viewer.style import colour as colour_of
 from frictionlab.viewer.views import series_view, time_axis
 
 ESTIMATE = "/estimate"  # /estimate/input: y_m and v; /estimate/<variant slug>: v_hat, error, internals
@@ -84,7 +85,7 @@ def estimation_blueprint(result):
         return rr.SeriesLines(names=name, colors=[colour])
 
     def colour(i):
-        return PALETTE[i % len(PALETTE)]
+        return colour_of(i)
 
     truth = [(record, "velocity", 1, line("v", ROLE["reference"]))] if src.velocity is not None else []
     velocity = series_view("velocity: v, v_hat", axis, truth + [

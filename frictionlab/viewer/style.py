@@ -53,6 +53,17 @@ def unique(titles: list[str]) -> list[tuple[str, str]]:
     return out
 
 
+def colour(index: int) -> tuple[int, int, int]:
+    """The colour of run `index`: the ten of PALETTE, then hues a golden angle apart (distinct for
+    as many runs as a recording holds)."""
+    if index < len(PALETTE):
+        return PALETTE[index]
+    import colorsys
+
+    r, g, b = colorsys.hsv_to_rgb((index * 0.6180339887) % 1.0, 0.65, 0.9)
+    return int(round(255 * r)), int(round(255 * g)), int(round(255 * b))
+
+
 def _lighter(rgb, amount: float):
     return tuple(int(round(c + (255 - c) * amount)) for c in rgb)
 
@@ -67,7 +78,7 @@ def style(name: str, width: int, label: str, index: int, count: int):
         return rr.SeriesLines(names=[f"{label} {symbol}{j + 1}" for j in range(width)],
                               colors=colours)
     if count == 1 or role == "reference":
-        colour = ROLE[role]
+        rgb = ROLE[role]
     else:
-        colour = _lighter(PALETTE[index % len(PALETTE)], 0.45 if role == "estimate" else 0.0)
-    return rr.SeriesLines(names=f"{label} {symbol}", colors=[colour])
+        rgb = _lighter(colour(index), 0.45 if role == "estimate" else 0.0)
+    return rr.SeriesLines(names=f"{label} {symbol}", colors=[rgb])
