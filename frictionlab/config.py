@@ -38,14 +38,30 @@ Loader.add_implicit_resolver("tag:yaml.org,2002:float",
                              list("-+0123456789."))
 
 
-def load_yaml(text: str, where: str):
-    """`text` as YAML (see `Loader`). Aliases (`*name`) are refused: a scenario has no use for
-    them, and nested ones can expand to gigabytes (or recurse) from a few lines."""
+def _compose(text: str, where: str):
+    """The node tree of `text` (see `Loader`). Aliases (`*name`) are refused: a scenario has no
+    use for them, and nested ones can expand to gigabytes (or recurse) from a few lines."""
     for event in yaml.parse(text, Loader=Loader):
         if isinstance(event, yaml.AliasEvent):
             raise UserError(f"{where}:{event.start_mark.line + 1}: YAML aliases (*{event.anchor}) "
                             "are not supported: write the value out")
-    return yaml.load(text, Loader=Loader)  # noqa: S506  (a SafeLoader)
+    return yaml.compose(text, Loader=Loader)
+
+
+def _construct(node):
+    """The Python data of a composed node (None for an empty document)."""
+    if node is None:
+        return None
+    loader = Loader("")
+    try:
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def load_yaml(text: str, where: str):
+    """`text` as YAML (see `Loader`, `_compose`)."""
+    return _construct(_compose(text, where))
 
 
 def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
@@ -69,8 +85,8 @@ def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
 def parse_yaml(text: str, where: str) -> tuple[dict, dict[Loc, int]]:
     """The mapping in `text` and the line of each key path in it."""
     try:
-        data = load_yaml(text, where)
-        node = yaml.compose(text, Loader=Loader)
+        node = _compose(text, where)  # the tree gives the lines; its data, the values
+        data = _construct(node)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""
