@@ -64,6 +64,13 @@ def load_yaml(text: str, where: str):
     return _construct(_compose(text, where))
 
 
+def read_own_yaml(text: str):
+    """YAML that frictionlab wrote itself (a results file's scenario, an estimate file's source):
+    read with libyaml's safe loader where there is one, 10x faster, as it needs no line numbers
+    nor checks."""
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # noqa: S506
+
+
 def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
     """Map each key path of the composed YAML to its 1-based line; reject duplicate keys."""
     out[path] = node.start_mark.line + 1

@@ -426,9 +426,9 @@ def load_estimation(path: str | Path) -> Estimation:
             source_path = Path(str(a["source"]))
             name = source_path.stem
             if str(a["source_kind"]) == "signal":  # named as `_signal_source` names it
-                import yaml
+                from frictionlab.config import read_own_yaml
 
-                spec = yaml.load(str(a["source_text"]), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+                spec = read_own_yaml(str(a["source_text"]))
                 name = str(spec.get("name") or name) if isinstance(spec, dict) else name
             source = Source(str(a["source_kind"]), source_path, name, time,
                             f["input/position"][()], velocity, float(a["sample_time"]),

@@ -30,10 +30,9 @@ def entity(slug: str) -> str:
 
 def _scenario_dict(run) -> dict:
     """The run's scenario as plain data (no validation: an unknown kind still gets a label)."""
-    import yaml
+    from frictionlab.config import read_own_yaml
 
-    # libyaml's loader where there is one: 10x faster, and this text is frictionlab's own dump
-    data = yaml.load(run.scenario_text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)) or {}
+    data = read_own_yaml(run.scenario_text) or {}
     data.setdefault("name", "run")
     data.setdefault("estimator", {}).setdefault("kind", "?")
     return data
