@@ -59,11 +59,10 @@ def register(app: typer.Typer) -> None:
         notify = None if quiet else err
         live = None
         if rerun or rerun_connect is not None or rrd:  # rerun is imported only then
-            from frictionlab.viewer import Live, check
+            from frictionlab.viewer import Live
 
-            check(rerun, rerun_connect, rrd, force, keep=[path])
-
-            live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)
+            live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err,
+                        keep=[path])  # checks the viewer and the file before anything runs
         if live is None:
             result = simulate(sc, notify=notify)
             save_run(result, path, force=force)

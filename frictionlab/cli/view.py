@@ -29,11 +29,10 @@ def register(app: typer.Typer) -> None:
         from frictionlab.estimate import FORMAT as ESTIMATE_FORMAT
         from frictionlab.estimate import load_estimation
         from frictionlab.results import file_format, load_run
-        from frictionlab.viewer import check, check_viewer, show_estimation, show_runs
+        from frictionlab.viewer import check, show_estimation, show_runs
 
         spawn = rerun or (rrd is None and rerun_connect is None)
-        check_viewer(spawn, rerun_connect)  # before reading anything
-        check(spawn, rerun_connect, rrd, force, keep=results, runs=len(results))
+        check(spawn, rerun_connect, rrd, force, keep=results, runs=len(results))  # before reading
         estimates = [path for path in results if file_format(path) == ESTIMATE_FORMAT]
         if estimates:
             if len(results) > 1:

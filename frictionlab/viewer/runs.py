@@ -181,11 +181,12 @@ class Live:
     """
 
     def __init__(self, scenario, *, spawn: bool = False, connect: str | None = None, rrd=None,
-                 force: bool = False, notify=None):
+                 force: bool = False, notify=None, keep=()):
+        """`keep`: files the recording must not be (the run's results file); see `check`."""
         ((self.label, self.slug),) = labels([scenario])
         self.stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
                              blueprint=blueprint([(self.label, self.slug, scenario_signals(scenario))],
-                                                 scenario.simulation.duration))
+                                                 scenario.simulation.duration), keep=keep)
         self.sent = None  # rows sent so far (None: not even the text)
         viewer = self.stream.viewer is not None
         self.on_chunk = self if viewer else None
@@ -204,13 +205,9 @@ class Live:
 
     def finish(self, run) -> None:
         """The rows not sent yet, the final text (status, metrics, results file); close."""
-        try:
+        with self.stream.closing():
             self.send_rest(run)
             self.stream.send(log_text, run, self.label, self.slug)
-        except BaseException:
-            self.stream.abort()
-            raise
-        self.stream.close()
 
     def abort(self) -> None:
         """Stop after a failure or Ctrl-C, leaving no recording (see `Stream.abort`)."""

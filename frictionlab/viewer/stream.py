@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import sys
@@ -134,8 +135,8 @@ class Stream:
     """
 
     def __init__(self, *, spawn: bool = False, connect: str | None = None, rrd: str | Path | None = None,
-                 force: bool = False, blueprint=None, notify=None, runs: int = 1):
-        url = check(spawn, connect, rrd, force, runs=runs)
+                 force: bool = False, blueprint=None, notify=None, runs: int = 1, keep=()):
+        url = check(spawn, connect, rrd, force, keep=keep, runs=runs)
         self.rrd = Path(rrd) if rrd is not None else None
         self.notify, self.flushed = notify, time.perf_counter()
         rr = rerun()
@@ -177,14 +178,20 @@ class Stream:
             except Exception as err:  # raised by `close`, after the caller saved its results
                 self.file_error = err
 
-    def run(self, action, *args) -> None:
-        """`send(action, *args)`, then `close`; on Ctrl-C or a failure, `abort`."""
+    @contextlib.contextmanager
+    def closing(self):
+        """The block, then `close`; on Ctrl-C or a failure in the block, `abort`."""
         try:
-            self.send(action, *args)
+            yield self
         except BaseException:
             self.abort()
             raise
         self.close()
+
+    def run(self, action, *args) -> None:
+        """`send(action, *args)` and `close` (see `closing`)."""
+        with self.closing():
+            self.send(action, *args)
 
     def _lost_viewer(self, err: Exception) -> None:
         if self.notify is not None:
