@@ -138,10 +138,7 @@ def null_if_nan(x):
 def check_writable(path: Path, force: bool) -> None:
     """Fail before simulating if the result could not be saved under `path`."""
     path = Path(path)
-    too_long = [part for part in path.parts if len(part.encode()) > 255]
-    if too_long:
-        raise UserError(f"{too_long[0][:40]}…: a file or folder name of {len(too_long[0].encode())} "
-                        "bytes; the limit is 255")
+    check_name_lengths(path)
     if path.is_dir():
         raise UserError(f"{path}: is a directory; give a file name for the results")
     if path.exists() and not force:
@@ -151,6 +148,15 @@ def check_writable(path: Path, force: bool) -> None:
         raise UserError(f"{path}: cannot create the folder: {folder} is a file")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise UserError(f"{path}: cannot write in {folder} (permission denied)")
+
+
+def check_name_lengths(path: Path) -> None:
+    """A one-line error for a file or folder name the file system cannot hold (255 bytes), which
+    would otherwise fail, as an OSError, at the first look at the path."""
+    too_long = [part for part in Path(path).parts if len(part.encode()) > 255]
+    if too_long:
+        raise UserError(f"{too_long[0][:40]}…: a file or folder name of {len(too_long[0].encode())} "
+                        "bytes; the limit is 255")
 
 
 def part_path(path: Path) -> Path:

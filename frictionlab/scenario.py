@@ -94,6 +94,16 @@ MAX_PLANT_STEPS = 1_000_000_000  # N × substeps: minutes of loop
 MAX_RECORD_BYTES = 4 * 2**30     # the recorded signals: rows × columns × 8 B
 
 
+def sample_ratio(duration: float, sample_time: float) -> float:
+    """duration / sample_time, the number of samples before rounding; a ValueError ("duration: …")
+    beyond MAX_SAMPLES (also where the quotient overflows to inf)."""
+    ratio = duration / sample_time
+    if not ratio < MAX_SAMPLES + 0.5:
+        raise ValueError(f"duration: {duration:g} s at sample_time {sample_time:g} s is {ratio:.3g} "
+                         f"samples, more than {MAX_SAMPLES:,}; check the units")
+    return ratio
+
+
 class Simulation(Section):
     duration: float = Field(300.0, gt=0, le=1e9, description="horizon [s]")
     sample_time: float = Field(0.001, gt=0, description="controller sample time Ts [s]")
@@ -110,10 +120,7 @@ class Simulation(Section):
 
     @model_validator(mode="after")
     def _samples_in_range(self):
-        ratio = self.duration / self.sample_time
-        if not ratio < MAX_SAMPLES + 0.5:  # also catches an overflow to inf
-            raise ValueError(f"duration: {self.duration:g} s at sample_time {self.sample_time:g} s "
-                             f"is {ratio:.3g} samples, more than {MAX_SAMPLES:,}; check the units")
+        ratio = sample_ratio(self.duration, self.sample_time)
         if round(ratio) < 1:
             raise ValueError(f"duration: must be at least one sample_time ({self.sample_time} s)")
         if round(ratio) * self.substeps > MAX_PLANT_STEPS:

@@ -42,13 +42,9 @@ class SignalSpec(Section):
 
     @model_validator(mode="after")
     def _two_samples(self):
-        from frictionlab.scenario import MAX_SAMPLES
+        from frictionlab.scenario import sample_ratio
 
-        ratio = self.duration / self.sample_time
-        if not ratio < MAX_SAMPLES + 0.5:
-            raise ValueError(f"duration: {self.duration:g} s at sample_time {self.sample_time:g} s "
-                             f"is {ratio:.3g} samples, more than {MAX_SAMPLES:,}; check the units")
-        if round(ratio) < 2:
+        if round(sample_ratio(self.duration, self.sample_time)) < 2:
             raise ValueError(f"duration: must be at least two sample_time ({self.sample_time} s)")
         return self
 

@@ -109,10 +109,10 @@ def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool
         raise UserError("Rerun logging is off (RERUN=off in the environment); unset RERUN to "
                         "use --rerun, --rerun-connect or --rrd")
     if rrd is not None:
+        from frictionlab.results import check_name_lengths
+
         rrd = Path(rrd)
-        if len(rrd.name.encode()) > 255:
-            raise UserError(f"{rrd.name[:40]}…: a file name of {len(rrd.name.encode())} bytes; "
-                            "the limit is 255")
+        check_name_lengths(rrd)
         if rrd.is_dir():
             raise UserError(f"{rrd}: is a folder; --rrd takes a file name, e.g. {rrd / 'run.rrd'}")
         if rrd.suffix != ".rrd":  # which also keeps it off every results file (.h5)
