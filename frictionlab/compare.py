@@ -26,7 +26,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from frictionlab.errors import UserError
-from frictionlab.results import null_if_nan as _clean, stamped_path
+from frictionlab.results import json_number as _clean, stamped_path
 from frictionlab.scenario import Scenario
 from frictionlab.variants import Variant, parse_variants, with_variant
 

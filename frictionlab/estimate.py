@@ -71,7 +71,7 @@ class Estimate:
     not_finite_from: float | None = None   # first t with a non-finite v̂; None: all finite
 
     def summary(self) -> dict:
-        from frictionlab.results import null_if_nan as clean
+        from frictionlab.results import json_number as clean
 
         return {"estimator": self.variant.label, "kind": self.variant.kind,
                 "parameters": self.parameters, "not_finite_from": self.not_finite_from,

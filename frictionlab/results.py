@@ -108,7 +108,7 @@ class Run:
 
     def summary(self) -> dict:
         """Status, divergence time, metrics and path: what `--json` prints."""
-        clean = null_if_nan
+        clean = json_number
         return {"status": self.status, "diverged_at": clean(self.diverged_at),
                 "diverged_reason": self.diverged_reason or None,
                 "samples": self.samples, "metrics": {k: clean(v) for k, v in self.metrics.items()},
@@ -130,9 +130,9 @@ def default_path(name: str, folder: str | Path = "runs") -> Path:
     return stamped_path(name, folder)
 
 
-def null_if_nan(x):
-    """NaN → None, for JSON (which has no NaN)."""
-    return None if isinstance(x, float) and math.isnan(x) else x
+def json_number(x):
+    """A NaN or an infinity → None, for JSON (which has neither); anything else as it is."""
+    return None if isinstance(x, float) and not math.isfinite(x) else x
 
 
 def check_writable(path: Path, force: bool) -> None:

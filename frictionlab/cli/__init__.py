@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import sys
 
 import typer
@@ -45,14 +44,14 @@ def err(message: str) -> None:
 def echo_json(data) -> None:
     """`data` as one line of strict JSON: a NaN or an infinity (a metric of a run that blew up)
     is null, as JSON has neither."""
+    from frictionlab.results import json_number
+
     def clean(x):
-        if isinstance(x, float) and not math.isfinite(x):
-            return None
         if isinstance(x, dict):
             return {k: clean(v) for k, v in x.items()}
         if isinstance(x, (list, tuple)):
             return [clean(v) for v in x]
-        return x
+        return json_number(x)
 
     typer.echo(json.dumps(clean(data), allow_nan=False))
 
