@@ -28,13 +28,20 @@ def cache_dir() -> Path:
     return (Path(xdg) if xdg else Path.home() / ".cache") / "frictionlab"
 
 
-def sources_digest(package: Path = PACKAGE) -> str:
-    """A hash of every Python source of the package (relative paths and contents)."""
-    h = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        h.update(path.relative_to(package).as_posix().encode() + b"\0")
+def files_digest(files, label, salt: bytes = b"") -> str:
+    """16 hex digits of sha256 over `salt`, then `label(path)` and the bytes of each file, in path
+    order: what names a cache entry after the sources it was built from."""
+    h = hashlib.sha256(salt)
+    for path in sorted(files):
+        h.update(label(path))
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
+
+
+def sources_digest(package: Path = PACKAGE) -> str:
+    """A hash of every Python source of the package (relative paths and contents)."""
+    return files_digest(package.rglob("*.py"),
+                        lambda path: path.relative_to(package).as_posix().encode() + b"\0")
 
 
 def configure_numba() -> Path:

@@ -13,7 +13,6 @@ else ~/.cache/frictionlab. Numba's cache is in a folder per version of the packa
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
 import os
 import re
@@ -24,7 +23,7 @@ from pathlib import Path
 from types import ModuleType
 
 import frictionlab
-from frictionlab.cache import cache_dir
+from frictionlab.cache import cache_dir, files_digest
 
 # Columns of the record matrix written by the kernel, in order; blocks' channels follow them.
 CORE_COLUMNS = ("time", "position", "position_measured", "position_ref", "velocity",
@@ -130,11 +129,7 @@ def source_digest(modules: tuple[str, ...]) -> str:
         files.add(path)
         if (path.parent / "__init__.py").exists():
             files.update(path.parent.glob("*.py"))  # sibling helpers a block may import
-    h = hashlib.sha256(frictionlab.__version__.encode())
-    for path in sorted(files):
-        h.update(str(path.name).encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()[:16]
+    return files_digest(files, lambda path: path.name.encode(), frictionlab.__version__.encode())
 
 
 def _write_once(path: Path, text: str) -> None:
