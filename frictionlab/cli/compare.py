@@ -70,7 +70,8 @@ def register(app: typer.Typer) -> None:
         variants = parse_variants(estimator or [])
         sc = load_scenario(scenario, set_ or [])
         chatty = not (as_json or quiet)
-        if rerun or rerun_connect is not None or rrd:  # before running; rerun is imported only to log
+        to_rerun = rerun or rerun_connect is not None or rrd is not None
+        if to_rerun:  # checked before running; rerun is imported only to log
             from frictionlab.compare import seed_list
             from frictionlab.viewer import check
 
@@ -87,7 +88,7 @@ def register(app: typer.Typer) -> None:
         except KeyboardInterrupt:
             err("interrupted; the runs that finished kept their results files")
             raise typer.Exit(130) from None
-        if rerun or rerun_connect is not None or rrd:
+        if to_rerun:
             from frictionlab.results import load_run
             from frictionlab.viewer import show_runs
 

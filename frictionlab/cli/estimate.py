@@ -67,13 +67,14 @@ def register(app: typer.Typer) -> None:
                           velocity_column=velocity_column, allow_irregular=allow_irregular)
         path = out if out is not None else default_path(f"estimate-{src.name}")
         check_writable(path, force)
-        if rerun or rerun_connect is not None or rrd:  # before running; rerun is imported only to log
+        to_rerun = rerun or rerun_connect is not None or rrd is not None
+        if to_rerun:  # checked before running; rerun is imported only to log
             from frictionlab.viewer import check
 
             check(rerun, rerun_connect, rrd, force, keep=[path])
         result = run_estimate(src, variants, skip=skip, max_lag=max_lag)
         save_estimation(result, path, force=force)
-        if rerun or rerun_connect is not None or rrd:
+        if to_rerun:
             from frictionlab.viewer import show_estimation
 
             show_estimation(result, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force,

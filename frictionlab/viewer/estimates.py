@@ -56,8 +56,9 @@ def estimation_markdown(result) -> str:
              f"±{result.max_lag:g} s", ""]
     if result.path is not None:
         lines += [f"**results:** `{result.path}`", ""]
-    if origin(result):
-        lines += [f"**time axis:** seconds since the first stamp, t = {origin(result):.17g} s", ""]
+    start = origin(result)
+    if start:
+        lines += [f"**time axis:** seconds since the first stamp, t = {start:.17g} s", ""]
     lines += [f"- note: {note}" for note in result.notes] + [""]
     lines += ["| estimator | rms_error [m/s] | max_error [m/s] | lag [s] | not finite from [s] |",
               "|---|---:|---:|---:|---:|"]
