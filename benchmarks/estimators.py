@@ -24,8 +24,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("estimators", nargs="*",
-                        help="estimator kinds or YAML mappings (default: every registered kind)")
+    parser.add_argument(
+        "estimators",
+        nargs="*",
+        help="estimator kinds or YAML mappings (default: every registered kind)",
+    )
     parser.add_argument("--scenario", default=str(ROOT / "configs" / "full-state.yaml"))
     parser.add_argument("--set", action="append", default=[], help="dotted.path=value")
     parser.add_argument("--repeat", type=int, default=5)
@@ -38,8 +41,9 @@ def main() -> None:
     chosen = args.estimators or sorted(ESTIMATORS)
     chosen = ["true"] + [e for e in chosen if e != "true"]
     sections = {e: e if e.lstrip().startswith("{") else f"{{kind: {e}}}" for e in chosen}
-    scenarios = {e: load_scenario(args.scenario, [*args.set, f"estimator={s}"])
-                 for e, s in sections.items()}
+    scenarios = {
+        e: load_scenario(args.scenario, [*args.set, f"estimator={s}"]) for e, s in sections.items()
+    }
     warm = {e: simulate(sc) for e, sc in scenarios.items()}  # compile or load every kernel first
     best = {e: float("inf") for e in chosen}
     for _ in range(args.repeat):
@@ -47,11 +51,20 @@ def main() -> None:
             best[e] = min(best[e], simulate(sc).wall_time)
     per_sample = {e: best[e] / warm[e].samples for e in chosen}
     for e in chosen:
-        print(json.dumps({"estimator": e, "scenario": Path(args.scenario).name,
-                          "samples": warm[e].samples, "seconds": round(best[e], 6),
-                          "samples_per_second": round(1 / per_sample[e]),
-                          "ratio_to_true": round(per_sample[e] / per_sample["true"], 3),
-                          "status": warm[e].status}), flush=True)
+        print(
+            json.dumps(
+                {
+                    "estimator": e,
+                    "scenario": Path(args.scenario).name,
+                    "samples": warm[e].samples,
+                    "seconds": round(best[e], 6),
+                    "samples_per_second": round(1 / per_sample[e]),
+                    "ratio_to_true": round(per_sample[e] / per_sample["true"], 3),
+                    "status": warm[e].status,
+                }
+            ),
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

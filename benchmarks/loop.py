@@ -31,8 +31,14 @@ def time_c(repeat: int) -> float | None:
     with tempfile.TemporaryDirectory() as tmp:
         exe = Path(tmp) / "loop"
         subprocess.run([cc, "-O2", "-o", str(exe), str(HERE / "loop.c"), "-lm"], check=True)
-        runs = [float(subprocess.run([str(exe)], capture_output=True, text=True, check=True)
-                      .stdout.split()[0]) for _ in range(repeat)]
+        runs = [
+            float(
+                subprocess.run(
+                    [str(exe)], capture_output=True, text=True, check=True
+                ).stdout.split()[0]
+            )
+            for _ in range(repeat)
+        ]
     return min(runs)
 
 
@@ -59,12 +65,26 @@ def main() -> None:
     frictionlab.simulate(scenario)  # warm-up: compile or load the kernel
     best = min(frictionlab.simulate(scenario).wall_time for _ in range(args.repeat))
     n = scenario.simulation.samples
-    figures = {"scenario": Path(args.scenario).name, "estimator": scenario.estimator.kind_key,
-               "samples": n, "seconds": round(best, 6), "samples_per_second": round(n / best)}
+    figures = {
+        "scenario": Path(args.scenario).name,
+        "estimator": scenario.estimator.kind_key,
+        "samples": n,
+        "seconds": round(best, 6),
+        "samples_per_second": round(n / best),
+    }
 
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "frictionlab", "run", args.scenario, "--quiet", "--force",
-               "--out", str(Path(tmp) / "bench.h5")]
+        cmd = [
+            sys.executable,
+            "-m",
+            "frictionlab",
+            "run",
+            args.scenario,
+            "--quiet",
+            "--force",
+            "--out",
+            str(Path(tmp) / "bench.h5"),
+        ]
         for s in args.set:
             cmd += ["--set", s]
         if args.estimator:

@@ -64,12 +64,20 @@ def measure(every: int, folder: Path) -> dict:
     live_run = simulate(sc, on_chunk=live, chunk_seconds=LIVE_CHUNK_SECONDS)
     live.finish(live_run)
     live_s = time.perf_counter() - t3
-    return {"every": every, "rows": run.rows, "signals": len(run.signals) - 1,
-            "scalars": int(sum(v.size for k, v in run.signals.items() if k != "time")),
-            "simulate_s": round(simulate_s, 4), "loop_s": round(run.wall_time, 4),
-            "log_s": round(t2 - t0, 4), "send_s": round(t1 - t0, 4), "flush_s": round(t2 - t1, 4),
-            "live_s": round(live_s, 4), "rrd_bytes": os.path.getsize(path),
-            "live_rrd_bytes": os.path.getsize(live_path)}
+    return {
+        "every": every,
+        "rows": run.rows,
+        "signals": len(run.signals) - 1,
+        "scalars": int(sum(v.size for k, v in run.signals.items() if k != "time")),
+        "simulate_s": round(simulate_s, 4),
+        "loop_s": round(run.wall_time, 4),
+        "log_s": round(t2 - t0, 4),
+        "send_s": round(t1 - t0, 4),
+        "flush_s": round(t2 - t1, 4),
+        "live_s": round(live_s, 4),
+        "rrd_bytes": os.path.getsize(path),
+        "live_rrd_bytes": os.path.getsize(live_path),
+    }
 
 
 def main() -> None:
@@ -79,9 +87,16 @@ def main() -> None:
     import numba
     import rerun
 
-    out = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
-                       "rerun_sdk": rerun.__version__, "numba": numba.__version__},
-           "scenario": "configs/full-state.yaml (300 s, Ts = 1 ms)", "results": []}
+    out = {
+        "machine": {
+            "python": platform.python_version(),
+            "cpus": os.cpu_count(),
+            "rerun_sdk": rerun.__version__,
+            "numba": numba.__version__,
+        },
+        "scenario": "configs/full-state.yaml (300 s, Ts = 1 ms)",
+        "results": [],
+    }
     with tempfile.TemporaryDirectory(prefix="frictionlab-bench-") as tmp:
         for every in (1, 10):
             trials = [measure(every, Path(tmp)) for _ in range(max(args.repeat, 1))]
@@ -92,7 +107,9 @@ def main() -> None:
             best["log_median_s"] = statistics.median(r["log_s"] for r in trials)
             best["simulate_median_s"] = statistics.median(r["simulate_s"] for r in trials)
             best["log_over_simulate"] = round(best["log_s"] / best["simulate_s"], 3)
-            best["log_over_simulate_median"] = round(best["log_median_s"] / best["simulate_median_s"], 3)
+            best["log_over_simulate_median"] = round(
+                best["log_median_s"] / best["simulate_median_s"], 3
+            )
             out["results"].append(best)
     print(json.dumps(out, indent=2))
 

@@ -11,7 +11,7 @@ filter): scenarios in YAML, a compiled sampled-data loop, results in HDF5.
 
 __version__ = "0.1.0"
 
-from frictionlab.cache import configure_numba  # noqa: E402
+from frictionlab.cache import configure_numba
 
 configure_numba()  # before any compiled block is imported (see frictionlab.cache)
 
@@ -20,4 +20,4 @@ from frictionlab.results import Run, load_run, save_run  # noqa: E402
 from frictionlab.scenario import Scenario  # noqa: E402
 from frictionlab.simulate import simulate  # noqa: E402
 
-__all__ = ["Run", "Scenario", "load_run", "load_scenario", "save_run", "simulate", "__version__"]
+__all__ = ["Run", "Scenario", "__version__", "load_run", "load_scenario", "save_run", "simulate"]

@@ -40,8 +40,9 @@ def files_digest(files, label, salt: bytes = b"") -> str:
 
 def sources_digest(package: Path = PACKAGE) -> str:
     """A hash of every Python source of the package (relative paths and contents)."""
-    return files_digest(package.rglob("*.py"),
-                        lambda path: path.relative_to(package).as_posix().encode() + b"\0")
+    return files_digest(
+        package.rglob("*.py"), lambda path: path.relative_to(package).as_posix().encode() + b"\0"
+    )
 
 
 def configure_numba() -> Path:

@@ -18,20 +18,26 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
 
 import numpy as np
 
 from frictionlab.errors import UserError
-from frictionlab.results import json_number as _clean, stamped_path
+from frictionlab.results import json_number as _clean
+from frictionlab.results import stamped_path
 from frictionlab.scenario import Scenario
 from frictionlab.variants import Variant, parse_variants, with_variant
 
-COLUMNS = ("rms_error", "rms_error_steady", "rms_velocity_error", "rms_friction_error",
-           "control_variation")
+COLUMNS = (
+    "rms_error",
+    "rms_error_steady",
+    "rms_velocity_error",
+    "rms_friction_error",
+    "control_variation",
+)
 
 Notify = Callable[[str], None]
 
@@ -54,10 +60,16 @@ class RunResult:
         return self.status == "diverged"
 
     def summary(self) -> dict:
-        return {"estimator": self.variant.label, "seed": self.seed, "output": str(self.path),
-                "status": self.status, "diverged_at": _clean(self.diverged_at),
-                "samples": self.samples, "wall_time": self.wall_time,
-                "metrics": {k: _clean(v) for k, v in self.metrics.items()}}
+        return {
+            "estimator": self.variant.label,
+            "seed": self.seed,
+            "output": str(self.path),
+            "status": self.status,
+            "diverged_at": _clean(self.diverged_at),
+            "samples": self.samples,
+            "wall_time": self.wall_time,
+            "metrics": {k: _clean(v) for k, v in self.metrics.items()},
+        }
 
 
 @dataclass
@@ -85,10 +97,16 @@ class Row:
 
     def summary(self) -> dict:
         mean_std = lambda m: dict(zip(("mean", "std"), map(_clean, self.stats(m))))  # noqa: E731
-        return {"estimator": self.variant.label, "kind": self.variant.kind,
-                "params": self.variant.params, "status": self.status, "runs": len(self.runs),
-                "diverged": self.diverged, "diverged_at": mean_std("diverged_at"),
-                "metrics": {m: mean_std(m) for m in self.runs[0].metrics} if self.runs else {}}
+        return {
+            "estimator": self.variant.label,
+            "kind": self.variant.kind,
+            "params": self.variant.params,
+            "status": self.status,
+            "runs": len(self.runs),
+            "diverged": self.diverged,
+            "diverged_at": mean_std("diverged_at"),
+            "metrics": {m: mean_std(m) for m in self.runs[0].metrics} if self.runs else {},
+        }
 
 
 @dataclass
@@ -108,10 +126,14 @@ class Comparison:
 
     def summary(self) -> dict:
         """The table as JSON-able data (NaN → None)."""
-        return {"scenario": self.scenario.name, "folder": str(self.folder),
-                "seeds": self.seeds, "notes": self.notes,
-                "table": [row.summary() for row in self.rows],
-                "runs": [r.summary() for r in self.runs]}
+        return {
+            "scenario": self.scenario.name,
+            "folder": str(self.folder),
+            "seeds": self.seeds,
+            "notes": self.notes,
+            "table": [row.summary() for row in self.rows],
+            "runs": [r.summary() for r in self.runs],
+        }
 
 
 def _mean_std(values: Iterable[float]) -> tuple[float, float]:
@@ -140,8 +162,9 @@ def seed_list(scenario: Scenario, seeds: int) -> list[int | None]:
     return [scenario.noise.seed + i for i in range(seeds)]
 
 
-def plan(scenario: Scenario, variants: list[Variant], seeds: list[int | None],
-         folder: Path) -> list[tuple[Variant, int | None, Scenario, Path]]:
+def plan(
+    scenario: Scenario, variants: list[Variant], seeds: list[int | None], folder: Path
+) -> list[tuple[Variant, int | None, Scenario, Path]]:
     """(variant, seed, validated scenario, results path) of every run; errors before any run."""
     base = scenario.to_dict()
     runs = []
@@ -165,8 +188,13 @@ def _run_one(text: str, where: str, path: str, force: bool) -> dict:
 
     run = simulate(scenario_from_text(text, where))
     save_run(run, path, force=force)
-    return {"status": run.status, "diverged_at": run.diverged_at, "samples": run.samples,
-            "wall_time": run.wall_time, "metrics": dict(run.metrics)}
+    return {
+        "status": run.status,
+        "diverged_at": run.diverged_at,
+        "samples": run.samples,
+        "wall_time": run.wall_time,
+        "metrics": dict(run.metrics),
+    }
 
 
 def warm_up(scenarios: Iterable[Scenario], notify: Notify | None = None) -> None:
@@ -183,10 +211,17 @@ def warm_up(scenarios: Iterable[Scenario], notify: Notify | None = None) -> None
         simulate(sc.model_copy(update={"simulation": sim}), notify=notify)
 
 
-def compare(scenario: Scenario, variants: list[str | Variant], *, folder: str | Path | None = None,
-            seeds: int = 1, workers: int | None = None, force: bool = False,
-            notify: Notify | None = None,
-            on_run: Callable[[RunResult], None] | None = None) -> Comparison:
+def compare(
+    scenario: Scenario,
+    variants: list[str | Variant],
+    *,
+    folder: str | Path | None = None,
+    seeds: int = 1,
+    workers: int | None = None,
+    force: bool = False,
+    notify: Notify | None = None,
+    on_run: Callable[[RunResult], None] | None = None,
+) -> Comparison:
     """Run `scenario` once per variant (and seed) in worker processes; one results file per run.
 
     `variants`: `KIND[:key=value,…]` specs or `Variant`s. `folder`: where the files go (default
@@ -207,8 +242,10 @@ def compare(scenario: Scenario, variants: list[str | Variant], *, folder: str | 
         check_writable(path, force)
     notes = []
     if seeds > 1 and seed_values == [None]:
-        notes.append(f"noise-free scenario (noise.std = 0): each variant runs once; --seeds {seeds} "
-                     "would repeat identical runs")
+        notes.append(
+            f"noise-free scenario (noise.std = 0): each variant runs once; --seeds {seeds} "
+            "would repeat identical runs"
+        )
     rows = {v.slug: Row(v) for v in variants}
     result = Comparison(scenario, folder, seed_values, list(rows.values()), notes)
     warm_up((sc for _, _, sc, _ in todo), notify)
@@ -223,7 +260,9 @@ def compare(scenario: Scenario, variants: list[str | Variant], *, folder: str | 
         if on_run is not None:
             on_run(finished[i])
 
-    jobs = [(scenario_text(sc), f"{path.name}:scenario", str(path), force) for _, _, sc, path in todo]
+    jobs = [
+        (scenario_text(sc), f"{path.name}:scenario", str(path), force) for _, _, sc, path in todo
+    ]
     if workers == 1:
         for i, job in enumerate(jobs):
             done(i, _run_one(*job))

@@ -58,7 +58,7 @@ class Component(Section):
     def module_name(cls) -> str:
         return cls.kernel_module or cls.__module__
 
-    def parameters(self, scenario: "Scenario") -> np.ndarray:
+    def parameters(self, scenario: Scenario) -> np.ndarray:
         """The float64 parameter vector the compiled functions read."""
         return np.zeros(1)
 
@@ -81,7 +81,7 @@ class Estimator(Component):
         """Channels recorded under /signals/estimator/."""
         return ()
 
-    def initial_state(self, scenario: "Scenario") -> np.ndarray:
+    def initial_state(self, scenario: Scenario) -> np.ndarray:
         return np.zeros(1)
 
 
@@ -92,7 +92,7 @@ class Controller(Component):
         """Channels recorded under /signals/; the first is always friction_estimate (F̂)."""
         raise NotImplementedError
 
-    def initial_state(self, scenario: "Scenario") -> np.ndarray:
+    def initial_state(self, scenario: Scenario) -> np.ndarray:
         return np.zeros(1)
 
 

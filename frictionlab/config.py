@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import re
 import typing
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
@@ -28,14 +29,18 @@ class Loader(yaml.SafeLoader):
 
 Loader.yaml_implicit_resolvers = {
     first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-Loader.add_implicit_resolver("tag:yaml.org,2002:bool",
-                             re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
 # YAML 1.2's floats too: 1e-5 and 1e+20 are numbers (YAML 1.1 wants a dot, and reads them as text,
 # which pydantic would convert anyway, but a variant's label would keep the spelling)
-Loader.add_implicit_resolver("tag:yaml.org,2002:float",
-                             re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
-                             list("-+0123456789."))
+Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
 
 
 def _compose(text: str, where: str):
@@ -43,8 +48,10 @@ def _compose(text: str, where: str):
     use for them, and nested ones can expand to gigabytes (or recurse) from a few lines."""
     for event in yaml.parse(text, Loader=Loader):
         if isinstance(event, yaml.AliasEvent):
-            raise UserError(f"{where}:{event.start_mark.line + 1}: YAML aliases (*{event.anchor}) "
-                            "are not supported: write the value out")
+            raise UserError(
+                f"{where}:{event.start_mark.line + 1}: YAML aliases (*{event.anchor}) "
+                "are not supported: write the value out"
+            )
     return yaml.compose(text, Loader=Loader)
 
 
@@ -68,7 +75,7 @@ def read_own_yaml(text: str):
     """YAML that frictionlab wrote itself (a results file's scenario, an estimate file's source):
     read with libyaml's safe loader where there is one, 10x faster, as it needs no line numbers
     nor checks."""
-    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # noqa: S506
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
@@ -79,8 +86,10 @@ def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
         for key_node, value_node in node.value:
             key = key_node.value
             if key in seen:
-                raise UserError(f"{where}:{key_node.start_mark.line + 1}: "
-                                f"{'.'.join(map(str, path + (key,)))}: duplicate key")
+                raise UserError(
+                    f"{where}:{key_node.start_mark.line + 1}: "
+                    f"{'.'.join(map(str, path + (key,)))}: duplicate key"
+                )
             seen.add(key)
             _lines(value_node, path + (key,), out, where)
             out[path + (key,)] = key_node.start_mark.line + 1
@@ -102,8 +111,10 @@ def parse_yaml(text: str, where: str) -> tuple[dict, dict[Loc, int]]:
     if data is None:
         data, node = {}, None
     if not isinstance(data, dict):
-        raise UserError(f"{where}:1: expected a mapping of sections (plant, controller, …), "
-                        f"got {type(data).__name__}")
+        raise UserError(
+            f"{where}:1: expected a mapping of sections (plant, controller, …), "
+            f"got {type(data).__name__}"
+        )
     lines: dict[Loc, int] = {}
     if node is not None:
         _lines(node, (), lines, where)
@@ -132,7 +143,7 @@ def set_path(data: dict, keys: tuple[str, ...], value: Any, source: str) -> None
     for i, key in enumerate(keys[:-1]):
         child = node.setdefault(key, {})
         if not isinstance(child, dict):
-            raise UserError(f"{source}: {'.'.join(keys[:i + 1])} is not a section")
+            raise UserError(f"{source}: {'.'.join(keys[: i + 1])} is not a section")
         node = child
     node[keys[-1]] = value
 
@@ -166,7 +177,12 @@ def _has(container: dict | list, key) -> bool:
 def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     """A readable (loc, message) for one pydantic error."""
     loc, kind, ctx, got = tuple(err["loc"]), err["type"], err.get("ctx", {}), err.get("input")
-    bounds = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
+    bounds = {
+        "greater_than": ">",
+        "greater_than_equal": ">=",
+        "less_than": "<",
+        "less_than_equal": "<=",
+    }
     if kind in bounds:
         limit = next(iter(ctx.values()))
         return loc, f"must be {bounds[kind]} {limit:g} (got {got!r})"
@@ -178,10 +194,18 @@ def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
         return loc, f"unknown key{known}"
     if kind == "missing":
         return loc, "required"
-    if kind.startswith(("float_", "int_", "bool_", "string_type", "list_type", "dict_type", "model_")):
-        expected = {"float": "a number", "int": "a whole number", "bool": "true or false",
-                    "string": "text", "list": "a list", "dict": "a mapping",
-                    "model": "a mapping"}[kind.split("_")[0]]
+    if kind.startswith(
+        ("float_", "int_", "bool_", "string_type", "list_type", "dict_type", "model_")
+    ):
+        expected = {
+            "float": "a number",
+            "int": "a whole number",
+            "bool": "true or false",
+            "string": "text",
+            "list": "a list",
+            "dict": "a mapping",
+            "model": "a mapping",
+        }[kind.split("_")[0]]
         return loc, f"expected {expected} (got {got!r})"
     if kind == "string_pattern_mismatch":
         return loc, f"must match {ctx.get('pattern')} (got {got!r})"
@@ -197,8 +221,13 @@ def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     return loc, message
 
 
-def validate_model(model: type[BaseModel], data: dict, where: str,
-                   lines: dict[Loc, int] | None = None, overrides: dict[Loc, str] | None = None):
+def validate_model(
+    model: type[BaseModel],
+    data: dict,
+    where: str,
+    lines: dict[Loc, int] | None = None,
+    overrides: dict[Loc, str] | None = None,
+):
     """`model.model_validate(data)`; each error becomes one line naming the file and line (or the
     `--set` that caused it), the dotted path and what was expected."""
     lines, overrides = lines or {}, overrides or {}
@@ -210,18 +239,30 @@ def validate_model(model: type[BaseModel], data: dict, where: str,
             loc, message = _describe(err, data, model)
             dotted = ".".join(map(str, loc)) or "(top level)"
             # the --set that set this value, or created this key (a section the file does not have)
-            source = next((f"--set {text}" for path, text in overrides.items()
-                           if loc[:len(path)] == path
-                           or (path[:len(loc)] == loc and loc and loc not in lines)), None)
+            source = next(
+                (
+                    f"--set {text}"
+                    for path, text in overrides.items()
+                    if loc[: len(path)] == path
+                    or (path[: len(loc)] == loc and loc and loc not in lines)
+                ),
+                None,
+            )
             if source is None:
-                line = next((lines[loc[:i]] for i in range(len(loc), -1, -1) if loc[:i] in lines), None)
+                line = next(
+                    (lines[loc[:i]] for i in range(len(loc), -1, -1) if loc[:i] in lines), None
+                )
                 source = f"{where}:{line}" if line else where
             messages.append(f"{source}: {dotted}: {message}")
         raise UserError("\n".join(messages)) from None
 
 
-def validate(data: dict, where: str, lines: dict[Loc, int] | None = None,
-             overrides: dict[Loc, str] | None = None) -> Scenario:
+def validate(
+    data: dict,
+    where: str,
+    lines: dict[Loc, int] | None = None,
+    overrides: dict[Loc, str] | None = None,
+) -> Scenario:
     """Validate plain scenario data (see `validate_model`)."""
     return validate_model(Scenario, data, where, lines, overrides)
 
@@ -249,8 +290,9 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
 
 def scenario_text(scenario: Scenario) -> str:
     """The resolved scenario as YAML (every default filled in): what results files store."""
-    return yaml.safe_dump(scenario.to_dict(), sort_keys=False, allow_unicode=True,
-                          default_flow_style=None, width=100)
+    return yaml.safe_dump(
+        scenario.to_dict(), sort_keys=False, allow_unicode=True, default_flow_style=None, width=100
+    )
 
 
 def scenario_from_text(text: str, where: str = "<scenario>") -> Scenario:

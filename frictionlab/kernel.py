@@ -18,7 +18,7 @@ import os
 import re
 import sys
 import tempfile
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from types import ModuleType
 
@@ -26,14 +26,36 @@ import frictionlab
 from frictionlab.cache import cache_dir, files_digest
 
 # Columns of the record matrix written by the kernel, in order; blocks' channels follow them.
-CORE_COLUMNS = ("time", "position", "position_measured", "position_ref", "velocity",
-                "velocity_ref", "velocity_estimate", "control", "friction", "bristle")
+CORE_COLUMNS = (
+    "time",
+    "position",
+    "position_measured",
+    "position_ref",
+    "velocity",
+    "velocity_ref",
+    "velocity_estimate",
+    "control",
+    "friction",
+    "bristle",
+)
 # Accumulators of the metrics over every simulated sample.
-ACCUMULATORS = ("sum_e2", "max_abs_e", "sum_e2_steady", "n_steady", "sum_dv2", "sum_df2",
-                "sum_u2", "sum_abs_du", "u_prev")
+ACCUMULATORS = (
+    "sum_e2",
+    "max_abs_e",
+    "sum_e2_steady",
+    "n_steady",
+    "sum_dv2",
+    "sum_df2",
+    "sum_u2",
+    "sum_abs_du",
+    "u_prev",
+)
 STATUS = {0: "ok", 1: "diverged", 2: "diverged"}
-REASONS = {0: "", 1: "a plant or controller state, or the force, became non-finite",
-           2: "|y| exceeded simulation.divergence_limit"}
+REASONS = {
+    0: "",
+    1: "a plant or controller state, or the force, became non-finite",
+    2: "|y| exceeded simulation.divergence_limit",
+}
 
 LOOP = '''
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -153,9 +175,11 @@ def load_generated(name: str, text: str) -> ModuleType:
     except OSError as err:
         from frictionlab.errors import UserError
 
-        raise UserError(f"{cache_dir()}: cannot keep compiled kernels there ({err.__class__.__name__}: "
-                        f"{err.strerror or err}); set FRICTIONLAB_CACHE_DIR to a folder you can "
-                        "write") from None
+        raise UserError(
+            f"{cache_dir()}: cannot keep compiled kernels there ({err.__class__.__name__}: "
+            f"{err.strerror or err}); set FRICTIONLAB_CACHE_DIR to a folder you can "
+            "write"
+        ) from None
     spec = importlib.util.spec_from_file_location(f"frictionlab_kernels.{name}", path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
@@ -163,14 +187,20 @@ def load_generated(name: str, text: str) -> ModuleType:
     return module
 
 
-@lru_cache(maxsize=None)
+@cache
 def kernel_module(reference: str, estimator: str, controller: str, integrator: str) -> ModuleType:
     """The generated module for one combination of block modules (imported once per process)."""
     modules = (reference, estimator, controller, integrator)
     digest = source_digest(modules)
     slug = "_".join(re.sub(r"\W", "", m.rsplit(".", 1)[-1]) for m in modules)
-    header = HEADER.format(combo=", ".join(modules), digest=digest, reference=reference,
-                           estimator=estimator, controller=controller, integrator=integrator)
+    header = HEADER.format(
+        combo=", ".join(modules),
+        digest=digest,
+        reference=reference,
+        estimator=estimator,
+        controller=controller,
+        integrator=integrator,
+    )
     return load_generated(f"kernel_{slug}_{digest}", header + LOOP)
 
 

@@ -10,8 +10,14 @@ import numpy as np
 from frictionlab import kernel
 
 UNITS = {
-    "rms_error": "m", "max_error": "m", "rms_error_steady": "m", "rms_velocity_error": "m/s",
-    "rms_friction_error": "N", "rms_control": "N", "control_variation": "N/s", "final_position": "m",
+    "rms_error": "m",
+    "max_error": "m",
+    "rms_error_steady": "m",
+    "rms_velocity_error": "m/s",
+    "rms_friction_error": "N",
+    "rms_control": "N",
+    "control_variation": "N/s",
+    "final_position": "m",
 }
 
 
@@ -21,7 +27,9 @@ def from_accumulators(acc: np.ndarray, n: int, ts: float, x: np.ndarray) -> dict
     return {
         "rms_error": math.sqrt(a["sum_e2"] / n),
         "max_error": float(a["max_abs_e"]),
-        "rms_error_steady": math.sqrt(a["sum_e2_steady"] / a["n_steady"]) if a["n_steady"] else math.nan,
+        "rms_error_steady": math.sqrt(a["sum_e2_steady"] / a["n_steady"])
+        if a["n_steady"]
+        else math.nan,
         "rms_velocity_error": math.sqrt(a["sum_dv2"] / n),
         "rms_friction_error": math.sqrt(a["sum_df2"] / n),
         "rms_control": math.sqrt(a["sum_u2"] / n),

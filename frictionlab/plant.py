@@ -6,6 +6,7 @@ State (y [m], v [m/s], z [m]); parameter vector p = [M, σ0, σ1, σ2, fc, fs, v
 Source: Mitsunaga & Matsuo 2008, Sec. 3; paper-notes §1.
 """
 
+import numpy as np
 from numba import njit
 
 from frictionlab.lugre import SIGMA0, SIGMA1, SIGMA2, bristle_rate
@@ -22,9 +23,7 @@ def derivatives(p, y, v, z, u):
     return v, (u - friction) / p[MASS], dz
 
 
-def parameter_vector(plant) -> "numpy.ndarray":
+def parameter_vector(plant) -> np.ndarray:
     """The plant section of a scenario as the kernel's float64 vector."""
-    import numpy as np
-
     f = plant.friction
     return np.array([plant.mass, f.sigma0, f.sigma1, f.sigma2, f.fc, f.fs, f.vs], dtype=np.float64)

@@ -12,8 +12,9 @@ point names a module (or callable) whose import registers its classes.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable, Iterator
 from importlib import metadata
-from typing import Callable, Generic, Iterator, TypeVar
+from typing import Generic, TypeVar
 
 from frictionlab.errors import UserError
 
@@ -53,7 +54,7 @@ class Registry(Generic[T]):
                 loaded = ep.load()
                 if callable(loaded) and not isinstance(loaded, type):
                     loaded()
-            except Exception as err:  # noqa: BLE001  (any failure of outside code)
+            except Exception as err:
                 dist = getattr(ep, "dist", None)
                 where = f" from {dist.name} {dist.version}" if dist is not None else ""
                 self.broken[ep.name] = f"{ep.value}{where}: {err.__class__.__name__}: {err}"
@@ -95,5 +96,9 @@ ESTIMATORS: Registry = Registry("estimator", entry_point_group="frictionlab.esti
 CONTROLLERS: Registry = Registry("controller")
 INTEGRATORS: Registry = Registry("integrator")
 
-ALL = {"reference": REFERENCES, "estimator": ESTIMATORS, "controller": CONTROLLERS,
-       "integrator": INTEGRATORS}
+ALL = {
+    "reference": REFERENCES,
+    "estimator": ESTIMATORS,
+    "controller": CONTROLLERS,
+    "integrator": INTEGRATORS,
+}

@@ -16,10 +16,11 @@ import platform
 import re
 import signal
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -44,10 +45,16 @@ def versions() -> dict[str, str]:
 
     import frictionlab
 
-    return {"frictionlab": frictionlab.__version__, "python": platform.python_version(),
-            "numpy": np.__version__, "numba": numba.__version__, "scipy": scipy.__version__,
-            "h5py": h5py.__version__, "hdf5": h5py.version.hdf5_version,
-            "pydantic": pydantic.__version__}
+    return {
+        "frictionlab": frictionlab.__version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "scipy": scipy.__version__,
+        "h5py": h5py.__version__,
+        "hdf5": h5py.version.hdf5_version,
+        "pydantic": pydantic.__version__,
+    }
 
 
 @dataclass
@@ -70,7 +77,7 @@ class Run:
     _columns: dict[str, slice] = field(default_factory=dict)
 
     @classmethod
-    def start(cls, scenario, signals: tuple[Signal, ...], record: np.ndarray) -> "Run":
+    def start(cls, scenario, signals: tuple[Signal, ...], record: np.ndarray) -> Run:
         """A run whose signals are views into the kernel's record matrix (filled as it runs)."""
         from frictionlab.config import scenario_text
 
@@ -78,8 +85,9 @@ class Run:
         run._scenario = scenario
         col = 0
         for s in signals:
-            run._columns[s.name] = slice(col, col + s.width) if s.name == "weights" or s.width != 1 \
-                else col
+            run._columns[s.name] = (
+                slice(col, col + s.width) if s.name == "weights" or s.width != 1 else col
+            )
             run.meta[s.name] = (s.units, s.description)
             col += s.width
         run._view(record.shape[0])
@@ -88,7 +96,9 @@ class Run:
     def _view(self, rows: int) -> None:
         self.signals = {name: self._record[:rows, c] for name, c in self._columns.items()}
 
-    def finish(self, status: str, samples: int, diverged_at: float, metrics: dict, wall_time: float):
+    def finish(
+        self, status: str, samples: int, diverged_at: float, metrics: dict, wall_time: float
+    ):
         self.status, self.samples, self.diverged_at = status, samples, diverged_at
         self.metrics, self.wall_time = metrics, wall_time
         self._view(self.rows)
@@ -99,7 +109,9 @@ class Run:
         if getattr(self, "_scenario", None) is None:
             from frictionlab.config import scenario_from_text
 
-            self._scenario = scenario_from_text(self.scenario_text, f"{self.path or 'run'}:scenario")
+            self._scenario = scenario_from_text(
+                self.scenario_text, f"{self.path or 'run'}:scenario"
+            )
         return self._scenario
 
     @property
@@ -109,10 +121,14 @@ class Run:
     def summary(self) -> dict:
         """Status, divergence time, metrics and path: what `--json` prints."""
         clean = json_number
-        return {"status": self.status, "diverged_at": clean(self.diverged_at),
-                "diverged_reason": self.diverged_reason or None,
-                "samples": self.samples, "metrics": {k: clean(v) for k, v in self.metrics.items()},
-                "output": str(self.path) if self.path else None}
+        return {
+            "status": self.status,
+            "diverged_at": clean(self.diverged_at),
+            "diverged_reason": self.diverged_reason or None,
+            "samples": self.samples,
+            "metrics": {k: clean(v) for k, v in self.metrics.items()},
+            "output": str(self.path) if self.path else None,
+        }
 
 
 def stamped_path(name: str, folder: str | Path = "runs", suffix: str = ".h5") -> Path:
@@ -155,8 +171,10 @@ def check_name_lengths(path: Path) -> None:
     would otherwise fail, as an OSError, at the first look at the path."""
     too_long = [part for part in Path(path).parts if len(part.encode()) > 255]
     if too_long:
-        raise UserError(f"{too_long[0][:40]}…: a file or folder name of {len(too_long[0].encode())} "
-                        "bytes; the limit is 255")
+        raise UserError(
+            f"{too_long[0][:40]}…: a file or folder name of {len(too_long[0].encode())} "
+            "bytes; the limit is 255"
+        )
 
 
 def part_path(path: Path) -> Path:
@@ -183,7 +201,7 @@ def remove_stale_parts(folder: Path) -> None:
             pass
 
 
-def write_hdf5(path: str | Path, write: Callable[["h5py.File"], None], force: bool = False) -> Path:
+def write_hdf5(path: str | Path, write: Callable[[h5py.File], None], force: bool = False) -> Path:
     """Create the HDF5 file `path` with `write(file)`, atomically: a temporary file in the same
     folder, renamed when complete. An existing file is replaced only with `force`."""
     path = Path(path)
@@ -199,8 +217,10 @@ def _ctrl_c_after():
     """Hold a Ctrl-C (SIGINT) until the block is done, then raise it: one that lands inside h5py's
     own clean-up is swallowed there, and the command would go on as if never interrupted. The
     write takes well under a second; the file it completes is kept."""
-    if threading.current_thread() is not threading.main_thread() or \
-            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:  # a background job ignores it
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    ):  # a background job ignores it
         yield
         return
     caught = []
@@ -208,7 +228,9 @@ def _ctrl_c_after():
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
+        signal.signal(
+            signal.SIGINT, previous if previous is not None else signal.default_int_handler
+        )
     if caught:
         raise KeyboardInterrupt
 
@@ -234,13 +256,16 @@ def _write_atomically(path: Path, tmp: Path, write, force: bool) -> None:
             except OSError:  # no hard links here: the check above is the guard
                 os.replace(tmp, path)
     except OSError as err:  # disk full, permissions changed under us, …: one line, no traceback
-        raise UserError(f"{path}: cannot write the results ({err.__class__.__name__}: "
-                        f"{_first_line(err)})") from None
+        raise UserError(
+            f"{path}: cannot write the results ({err.__class__.__name__}: {_first_line(err)})"
+        ) from None
     finally:
         tmp.unlink(missing_ok=True)
 
 
-def save_run(run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip") -> Path:
+def save_run(
+    run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip"
+) -> Path:
     """Write `run` to `path` atomically; an existing file is replaced only with `force`."""
     run.path = write_hdf5(path, lambda f: _write(f, run, compression), force)
     return run.path
@@ -248,15 +273,22 @@ def save_run(run: Run, path: str | Path, force: bool = False, compression: str |
 
 def _write(f, run: Run, compression: str | None) -> None:
     text = run.scenario_text
-    f.attrs.update({
-        "format": FORMAT, "format_version": FORMAT_VERSION,
-        "frictionlab_version": versions()["frictionlab"],
-        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "scenario": text, "scenario_sha256": hashlib.sha256(text.encode()).hexdigest(),
-        "status": run.status, "diverged_at": float(run.diverged_at),
-        "diverged_reason": run.diverged_reason, "samples": int(run.samples),
-        "wall_time": float(run.wall_time), "versions": json.dumps(versions()),
-    })
+    f.attrs.update(
+        {
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "frictionlab_version": versions()["frictionlab"],
+            "created": datetime.now(UTC).isoformat(timespec="seconds"),
+            "scenario": text,
+            "scenario_sha256": hashlib.sha256(text.encode()).hexdigest(),
+            "status": run.status,
+            "diverged_at": float(run.diverged_at),
+            "diverged_reason": run.diverged_reason,
+            "samples": int(run.samples),
+            "wall_time": float(run.wall_time),
+            "versions": json.dumps(versions()),
+        }
+    )
     opts = {"compression": compression, "shuffle": True} if compression else {}
     time = f.create_dataset("time", data=run.signals["time"], **opts)
     time.attrs.update({"units": "s", "description": run.meta["time"][1]})
@@ -296,7 +328,9 @@ def file_format(path: str | Path) -> str | None:
             value = f.attrs.get("format")
     except (OSError, ValueError):
         return None
-    return value.decode() if isinstance(value, bytes) else (str(value) if value is not None else None)
+    return (
+        value.decode() if isinstance(value, bytes) else (str(value) if value is not None else None)
+    )
 
 
 def check_format(f, path, format_: str, newest: int, what: str) -> int:
@@ -304,16 +338,20 @@ def check_format(f, path, format_: str, newest: int, what: str) -> int:
     frictionlab reads (≤ `newest`); else a UserError naming `what` and the fix."""
     found = f.attrs.get("format")
     if found != format_:
-        others = {"frictionlab-run": "a results file of `frictionlab run`",
-                  "frictionlab-estimate": "an estimate file of `frictionlab estimate` "
-                                          "(`frictionlab view` opens it)"}
+        others = {
+            "frictionlab-run": "a results file of `frictionlab run`",
+            "frictionlab-estimate": "an estimate file of `frictionlab estimate` "
+            "(`frictionlab view` opens it)",
+        }
         if found in others:
             raise UserError(f"{path}: is {others[found]}, not a {what}")
         raise UserError(f"{path}: not a frictionlab {what} (no format = {format_!r})")
     version = int(f.attrs["format_version"])
     if version > newest:
-        raise UserError(f"{path}: format_version {version} is newer than this frictionlab "
-                        f"reads ({newest}); upgrade frictionlab")
+        raise UserError(
+            f"{path}: format_version {version} is newer than this frictionlab "
+            f"reads ({newest}); upgrade frictionlab"
+        )
     return version
 
 
@@ -327,12 +365,16 @@ def _check_shapes(path, signals: dict[str, np.ndarray]) -> None:
         if name not in signals:
             raise UserError(f"{path}: no /signals/{name}: not a complete results file")
         if signals[name].ndim != 1:
-            raise UserError(f"{path}: /signals/{name} has shape {signals[name].shape}; expected "
-                            f"({rows[0]},), as /time")
+            raise UserError(
+                f"{path}: /signals/{name} has shape {signals[name].shape}; expected "
+                f"({rows[0]},), as /time"
+            )
     for name, values in signals.items():
         if values.ndim not in (1, 2) or values.shape[:1] != rows[:1]:
-            raise UserError(f"{path}: /signals/{name} has shape {values.shape}, /time {rows}: "
-                            "a damaged results file")
+            raise UserError(
+                f"{path}: /signals/{name} has shape {values.shape}, /time {rows}: "
+                "a damaged results file"
+            )
 
 
 def load_run(path: str | Path) -> Run:
@@ -347,19 +389,27 @@ def load_run(path: str | Path) -> Run:
     try:
         with h5py.File(path, "r") as f:
             check_format(f, path, FORMAT, FORMAT_VERSION, "results file")
-            run = Run(scenario_text=str(f.attrs["scenario"]), status=str(f.attrs["status"]),
-                      diverged_at=float(f.attrs["diverged_at"]), samples=int(f.attrs["samples"]),
-                      diverged_reason=str(f.attrs.get("diverged_reason", "")),
-                      wall_time=float(f.attrs["wall_time"]), path=path,
-                      metrics=_ordered({k: float(v) for k, v in f["metrics"].attrs.items()}),
-                      attrs={k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()})
+            run = Run(
+                scenario_text=str(f.attrs["scenario"]),
+                status=str(f.attrs["status"]),
+                diverged_at=float(f.attrs["diverged_at"]),
+                samples=int(f.attrs["samples"]),
+                diverged_reason=str(f.attrs.get("diverged_reason", "")),
+                wall_time=float(f.attrs["wall_time"]),
+                path=path,
+                metrics=_ordered({k: float(v) for k, v in f["metrics"].attrs.items()}),
+                attrs={k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()},
+            )
             run.signals["time"] = f["time"][()]
             run.meta["time"] = ("s", str(f["time"].attrs.get("description", "")))
 
             def collect(name, obj):
                 if isinstance(obj, h5py.Dataset):
                     run.signals[name] = obj[()]
-                    run.meta[name] = (str(obj.attrs.get("units", "")), str(obj.attrs.get("description", "")))
+                    run.meta[name] = (
+                        str(obj.attrs.get("units", "")),
+                        str(obj.attrs.get("description", "")),
+                    )
 
             f["signals"].visititems(collect)
             run.rows = len(run.signals["time"])
@@ -367,6 +417,7 @@ def load_run(path: str | Path) -> Run:
     except UserError:
         raise
     except (OSError, KeyError, ValueError, TypeError, RuntimeError, AttributeError) as err:
-        raise UserError(f"{path}: unreadable results file ({err.__class__.__name__}: "
-                        f"{_first_line(err)})") from None
+        raise UserError(
+            f"{path}: unreadable results file ({err.__class__.__name__}: {_first_line(err)})"
+        ) from None
     return run

@@ -89,9 +89,9 @@ class Noise(Section):
 
 # Sizes a run may have: beyond them a typo (a duration in ms, a sample time in s) would allocate
 # gigabytes or run for hours before anything is said.
-MAX_SAMPLES = 100_000_000        # N = duration / Ts: 28 h at 1 kHz; the noise alone is 0.8 GB
+MAX_SAMPLES = 100_000_000  # N = duration / Ts: 28 h at 1 kHz; the noise alone is 0.8 GB
 MAX_PLANT_STEPS = 1_000_000_000  # N × substeps: minutes of loop
-MAX_RECORD_BYTES = 4 * 2**30     # the recorded signals: rows × columns × 8 B
+MAX_RECORD_BYTES = 4 * 2**30  # the recorded signals: rows × columns × 8 B
 
 
 def sample_ratio(duration: float, sample_time: float) -> float:
@@ -99,8 +99,10 @@ def sample_ratio(duration: float, sample_time: float) -> float:
     beyond MAX_SAMPLES (also where the quotient overflows to inf)."""
     ratio = duration / sample_time
     if not ratio < MAX_SAMPLES + 0.5:
-        raise ValueError(f"duration: {duration:g} s at sample_time {sample_time:g} s is {ratio:.3g} "
-                         f"samples, more than {MAX_SAMPLES:,}; check the units")
+        raise ValueError(
+            f"duration: {duration:g} s at sample_time {sample_time:g} s is {ratio:.3g} "
+            f"samples, more than {MAX_SAMPLES:,}; check the units"
+        )
     return ratio
 
 
@@ -124,18 +126,22 @@ class Simulation(Section):
         if round(ratio) < 1:
             raise ValueError(f"duration: must be at least one sample_time ({self.sample_time} s)")
         if round(ratio) * self.substeps > MAX_PLANT_STEPS:
-            raise ValueError(f"substeps: {round(ratio):,} samples × {self.substeps} substeps is more "
-                             f"than {MAX_PLANT_STEPS:,} plant steps")
+            raise ValueError(
+                f"substeps: {round(ratio):,} samples × {self.substeps} substeps is more "
+                f"than {MAX_PLANT_STEPS:,} plant steps"
+            )
         return self
 
     @property
     def samples(self) -> int:
         """N = round(duration / Ts)."""
-        return int(round(self.duration / self.sample_time))
+        return round(self.duration / self.sample_time)
 
 
 class Output(Section):
-    every: int = Field(10, ge=1, le=MAX_SAMPLES, description="keep every n-th sample in the results file")
+    every: int = Field(
+        10, ge=1, le=MAX_SAMPLES, description="keep every n-th sample in the results file"
+    )
 
 
 class Metrics(Section):
@@ -145,15 +151,18 @@ class Metrics(Section):
 class Scenario(Section):
     """A whole run: plant, reference, controller, estimator, noise, simulation, output, metrics."""
 
-    name: str = Field("scenario", pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
-                      description="names the output file")
+    name: str = Field(
+        "scenario", pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", description="names the output file"
+    )
     description: str = ""
     plant: Plant = Plant()
     reference: by_kind(REFERENCES, "sine") = Field(default_factory=lambda: REFERENCES.get("sine")())
     controller: by_kind(CONTROLLERS, "adaptive-lugre") = Field(
-        default_factory=lambda: CONTROLLERS.get("adaptive-lugre")())
+        default_factory=lambda: CONTROLLERS.get("adaptive-lugre")()
+    )
     estimator: by_kind(ESTIMATORS, "adaptive") = Field(
-        default_factory=lambda: ESTIMATORS.get("adaptive")())
+        default_factory=lambda: ESTIMATORS.get("adaptive")()
+    )
     noise: Noise = Noise()
     simulation: Simulation = Simulation()
     output: Output = Output()
@@ -166,17 +175,26 @@ class Scenario(Section):
         from frictionlab.kernel import CORE_COLUMNS
 
         for section, block, signals, taken in (
-                ("estimator", self.estimator, self.estimator.internals(), {"v_hat", "error", "time"}),
-                ("controller", self.controller, self.controller.signals(), set(CORE_COLUMNS))):
+            ("estimator", self.estimator, self.estimator.internals(), {"v_hat", "error", "time"}),
+            ("controller", self.controller, self.controller.signals(), set(CORE_COLUMNS)),
+        ):
             seen = set(taken)
             for signal in signals:
                 name = signal.name
-                problem = ("is not a name of letters, digits and _" if not re.fullmatch(
-                    r"[A-Za-z_][A-Za-z0-9_]*", name) else "is taken" if name in seen else
-                    "has no column" if signal.width < (0 if section == "controller" else 1) else None)
+                problem = (
+                    "is not a name of letters, digits and _"
+                    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name)
+                    else "is taken"
+                    if name in seen
+                    else "has no column"
+                    if signal.width < (0 if section == "controller" else 1)
+                    else None
+                )
                 if problem:
-                    raise ValueError(f"{section}.kind: {block.kind!r} records a signal {name!r} that "
-                                     f"{problem} ({block.module_name()}); fix the block")
+                    raise ValueError(
+                        f"{section}.kind: {block.kind!r} records a signal {name!r} that "
+                        f"{problem} ({block.module_name()}); fix the block"
+                    )
                 seen.add(name)
         return self
 
@@ -184,14 +202,19 @@ class Scenario(Section):
     def _record_fits(self):
         from frictionlab.kernel import CORE_COLUMNS
 
-        columns = len(CORE_COLUMNS) + sum(x.width for x in self.estimator.internals()) + \
-            sum(x.width for x in self.controller.signals())
+        columns = (
+            len(CORE_COLUMNS)
+            + sum(x.width for x in self.estimator.internals())
+            + sum(x.width for x in self.controller.signals())
+        )
         rows = -(-self.simulation.samples // self.output.every)
         if rows * columns * 8 > MAX_RECORD_BYTES:
             every = -(-self.simulation.samples * columns * 8 // MAX_RECORD_BYTES)
-            raise ValueError(f"output.every: {rows:,} rows × {columns} columns would record "
-                             f"{rows * columns * 8 / 2**30:.1f} GiB; keep fewer rows "
-                             f"(output.every >= {every})")
+            raise ValueError(
+                f"output.every: {rows:,} rows × {columns} columns would record "
+                f"{rows * columns * 8 / 2**30:.1f} GiB; keep fewer rows "
+                f"(output.every >= {every})"
+            )
         return self
 
     def to_dict(self) -> dict:

@@ -32,8 +32,11 @@ class SignalSpec(Section):
 
     summary: ClassVar[str] = ""
 
-    name: str | None = Field(None, pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
-                             description="names the output file (default: the file's stem)")
+    name: str | None = Field(
+        None,
+        pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
+        description="names the output file (default: the file's stem)",
+    )
     description: str = ""
     sample_time: float = Field(0.001, gt=0, description="Ts [s]")
     duration: float = Field(20.0, gt=0, description="record length T [s]")
@@ -50,7 +53,7 @@ class SignalSpec(Section):
 
     @property
     def samples(self) -> int:
-        return int(round(self.duration / self.sample_time))
+        return round(self.duration / self.sample_time)
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(y, y', y'') at the times `t`, analytic [m, m/s, m/s²]."""
@@ -90,9 +93,9 @@ class Chirp(SignalSpec):
     phase: float = Field(0.0, description="φ [rad]")
 
     def evaluate(self, t):
-        rate = (self.f1 - self.f0) / self.duration          # [Hz/s]
+        rate = (self.f1 - self.f0) / self.duration  # [Hz/s]
         angle = TWO_PI * (self.f0 * t + 0.5 * rate * t * t) + self.phase
-        w = TWO_PI * (self.f0 + rate * t)                    # instantaneous [rad/s]
+        w = TWO_PI * (self.f0 + rate * t)  # instantaneous [rad/s]
         s, c = np.sin(angle), np.cos(angle)
         a = self.amplitude
         return a * s + self.offset, a * w * c, a * (TWO_PI * rate * c - w * w * s)
@@ -115,7 +118,11 @@ class SumOfSines(SignalSpec):
         for term in self.components:
             w = TWO_PI * term.frequency
             s, c = np.sin(w * t + term.phase), np.cos(w * t + term.phase)
-            y, v, a = y + term.amplitude * s, v + term.amplitude * w * c, a - term.amplitude * w * w * s
+            y, v, a = (
+                y + term.amplitude * s,
+                v + term.amplitude * w * c,
+                a - term.amplitude * w * w * s,
+            )
         return y, v, a
 
 
@@ -126,8 +133,7 @@ def signal_from_text(text: str, where: str) -> SignalSpec:
     """Parse and validate a signal spec; errors read `FILE:LINE: path: message`."""
     import difflib
 
-    from frictionlab.config import parse_yaml
-    from frictionlab.config import validate_model
+    from frictionlab.config import parse_yaml, validate_model
 
     data, lines = parse_yaml(text, where)
     kind = data.get("kind")

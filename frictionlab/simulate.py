@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -50,9 +50,12 @@ def noise_sequence(scenario: Scenario) -> np.ndarray:
 
 def kernel_key(scenario: Scenario) -> tuple[str, str, str, str]:
     """The block modules (reference, estimator, controller, integrator) that select a kernel."""
-    return (scenario.reference.module_name(), scenario.estimator.module_name(),
-            scenario.controller.module_name(),
-            INTEGRATORS.get(scenario.simulation.integrator).module_name())
+    return (
+        scenario.reference.module_name(),
+        scenario.estimator.module_name(),
+        scenario.controller.module_name(),
+        INTEGRATORS.get(scenario.simulation.integrator).module_name(),
+    )
 
 
 def load_kernel(scenario: Scenario, notify: Notify | None = None):
@@ -63,8 +66,13 @@ def load_kernel(scenario: Scenario, notify: Notify | None = None):
     return module.simulate
 
 
-def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnChunk | None = None,
-             chunk_seconds: float | None = None) -> Run:
+def simulate(
+    scenario: Scenario,
+    *,
+    notify: Notify | None = None,
+    on_chunk: OnChunk | None = None,
+    chunk_seconds: float | None = None,
+) -> Run:
     """Simulate `scenario` and return its `Run` (status, metrics, thinned signals).
 
     `on_chunk(run, first_row, stop_row)` is called after each chunk of `chunk_seconds` of
@@ -74,8 +82,9 @@ def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnCh
     loop = load_kernel(scenario, notify)
     n, ts, every = sim.samples, sim.sample_time, scenario.output.every
 
-    est_signals = tuple(Signal(f"estimator/{s.name}", s.units, s.description, s.width)
-                        for s in est.internals())
+    est_signals = tuple(
+        Signal(f"estimator/{s.name}", s.units, s.description, s.width) for s in est.internals()
+    )
     signals = CORE_SIGNALS + est_signals + tuple(ctl.signals())
     n_est = sum(s.width for s in est_signals)
     n_ctl = sum(s.width for s in ctl.signals())
@@ -85,14 +94,27 @@ def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnCh
     x = np.array([init.position, init.velocity, init.bristle])
     est_s = np.array(est.initial_state(scenario), dtype=np.float64)
     ctl_s = np.array(ctl.initial_state(scenario), dtype=np.float64)
-    args = (ts, sim.substeps, every, sim.divergence_limit, scenario.metrics.steady_after,
-            parameter_vector(scenario.plant), scenario.reference.parameters(scenario),
-            np.asarray(est.parameters(scenario), dtype=np.float64),
-            np.asarray(ctl.parameters(scenario), dtype=np.float64),
-            noise_sequence(scenario), x, est_s, ctl_s, np.zeros(n_est), np.zeros(n_ctl), rec,
-            np.zeros(len(kernel.ACCUMULATORS)))
+    args = (
+        ts,
+        sim.substeps,
+        every,
+        sim.divergence_limit,
+        scenario.metrics.steady_after,
+        parameter_vector(scenario.plant),
+        scenario.reference.parameters(scenario),
+        np.asarray(est.parameters(scenario), dtype=np.float64),
+        np.asarray(ctl.parameters(scenario), dtype=np.float64),
+        noise_sequence(scenario),
+        x,
+        est_s,
+        ctl_s,
+        np.zeros(n_est),
+        np.zeros(n_ctl),
+        rec,
+        np.zeros(len(kernel.ACCUMULATORS)),
+    )
 
-    step = n if chunk_seconds is None else max(every, int(round(chunk_seconds / ts)) // every * every)
+    step = n if chunk_seconds is None else max(every, round(chunk_seconds / ts) // every * every)
     run = Run.start(scenario, signals, rec)
     loop(0, 0, *args)  # loads the compiled code now, so that wall_time is the loop's alone
     start, done, status = time.perf_counter(), 0, 0
@@ -103,7 +125,12 @@ def simulate(scenario: Scenario, *, notify: Notify | None = None, on_chunk: OnCh
         if on_chunk is not None:
             on_chunk(run, first_row, run.rows)
     # simulation.md: diverged_at = t_k + Ts for the last sample k = done − 1, t_k = k·Ts
-    run.finish(kernel.STATUS[int(status)], done, ((done - 1) * ts + ts) if status else math.nan,
-               from_accumulators(args[-1], done, ts, x), time.perf_counter() - start)
+    run.finish(
+        kernel.STATUS[int(status)],
+        done,
+        ((done - 1) * ts + ts) if status else math.nan,
+        from_accumulators(args[-1], done, ts, x),
+        time.perf_counter() - start,
+    )
     run.diverged_reason = kernel.REASONS[int(status)]
     return run

@@ -92,8 +92,10 @@ def parse_variant(spec: str) -> Variant:
             key, eq, text = item.partition("=")
             key = key.strip()
             if not eq:
-                raise UserError(f"{where}: {item.strip()!r}: expected key=value "
-                                f"(KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50)")
+                raise UserError(
+                    f"{where}: {item.strip()!r}: expected key=value "
+                    f"(KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50)"
+                )
             if not KEY.match(key) or key == "kind":
                 raise UserError(f"{where}: {key!r} is not a field name (dotted for nested fields)")
             if key in params:
@@ -101,8 +103,9 @@ def parse_variant(spec: str) -> Variant:
             try:
                 params[key] = load_yaml(text, where) if text.strip() else None
             except yaml.YAMLError:
-                raise UserError(f"{where}: {key}: the value {text!r} is not a YAML scalar "
-                                "or list") from None
+                raise UserError(
+                    f"{where}: {key}: the value {text!r} is not a YAML scalar or list"
+                ) from None
     return Variant(kind, dict(sorted(params.items())))  # canonical: k=1,gamma=2 is gamma=2,k=1
 
 
@@ -111,14 +114,17 @@ def parse_variants(specs: list[str] | tuple[str, ...]) -> list[Variant]:
     if not specs:
         from frictionlab.registry import ESTIMATORS
 
-        raise UserError("give at least one --estimator KIND[:key=value,…]; registered: "
-                        + ", ".join(sorted(ESTIMATORS)))
+        raise UserError(
+            "give at least one --estimator KIND[:key=value,…]; registered: "
+            + ", ".join(sorted(ESTIMATORS))
+        )
     variants = [v if isinstance(v, Variant) else parse_variant(v) for v in specs]
     seen: dict[str, str] = {}
     for v in variants:
         if v.slug in seen:
-            raise UserError(f"{v.option}: the same variant as --estimator {seen[v.slug]} "
-                            f"(file name {v.slug})")
+            raise UserError(
+                f"{v.option}: the same variant as --estimator {seen[v.slug]} (file name {v.slug})"
+            )
         seen[v.slug] = v.label
     return variants
 

@@ -62,36 +62,72 @@ def test_diverged_run_is_a_result(tmp_path):
     with h5py.File(out) as f:
         assert f.attrs["status"] == "diverged"
         assert f["signals/position"].shape[0] == -(-f.attrs["samples"] // 10)
-    failing = invoke("run", PAPER, "--set", "simulation.duration=5", "--out", out, "--force",
-                     "--fail-on-divergence", "--quiet")
+    failing = invoke(
+        "run",
+        PAPER,
+        "--set",
+        "simulation.duration=5",
+        "--out",
+        out,
+        "--force",
+        "--fail-on-divergence",
+        "--quiet",
+    )
     assert failing.exit_code == 3 and failing.stdout == ""
 
 
 def test_existing_results_are_never_overwritten_without_force(tmp_path):
     out = tmp_path / "keep.h5"
-    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+    assert (
+        invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+    )
     before = out.read_bytes()
     line = one_error_line(invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out))
     assert str(out) in line and "--force" in line
     assert out.read_bytes() == before
-    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--force",
-                  "--quiet").exit_code == 0
+    assert (
+        invoke(
+            "run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--force", "--quiet"
+        ).exit_code
+        == 0
+    )
     assert out.read_bytes() != before
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("plant:\n  friction:\n    sigma0: -5\n", "bad.yaml:3: plant.friction.sigma0: must be > 0 (got -5)"),
-    ("plant:\n  mass: heavy\n", "bad.yaml:2: plant.mass: expected a number (got 'heavy')"),
-    ("plant:\n  mas: 10\n", "bad.yaml:2: plant.mas: unknown key (expected one of: mass, friction, initial)"),
-    ("estimator:\n  kind: adaptiv\n", "bad.yaml:2: estimator.kind: unknown estimator 'adaptiv'; registered:"),
-    ("estimator:\n  kind: adaptive\n  tau: 1\n", "bad.yaml:3: estimator.tau: unknown key (expected one of: kind, k, gamma"),
-    ("simulation:\n  integrator: rk5\n", "bad.yaml:2: simulation.integrator: unknown integrator 'rk5'; registered: euler, heun, rk4"),
-    ("plant:\n  friction: {fc: 2.0, fs: 1.5}\n", "bad.yaml:2: plant.friction.fs: must be >= fc = 2.0 (got 1.5)"),
-    ("plant: [1, 2\n", "bad.yaml:2: not valid YAML"),
-    ("- just\n- a list\n", "bad.yaml:1: expected a mapping of sections"),
-    ("noise:\n  std: 0.1\nnoise:\n  std: 0.2\n", "bad.yaml:3: noise: duplicate key"),
-    ("output:\n  every: 0\n", "bad.yaml:2: output.every: must be >= 1 (got 0)"),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        (
+            "plant:\n  friction:\n    sigma0: -5\n",
+            "bad.yaml:3: plant.friction.sigma0: must be > 0 (got -5)",
+        ),
+        ("plant:\n  mass: heavy\n", "bad.yaml:2: plant.mass: expected a number (got 'heavy')"),
+        (
+            "plant:\n  mas: 10\n",
+            "bad.yaml:2: plant.mas: unknown key (expected one of: mass, friction, initial)",
+        ),
+        (
+            "estimator:\n  kind: adaptiv\n",
+            "bad.yaml:2: estimator.kind: unknown estimator 'adaptiv'; registered:",
+        ),
+        (
+            "estimator:\n  kind: adaptive\n  tau: 1\n",
+            "bad.yaml:3: estimator.tau: unknown key (expected one of: kind, k, gamma",
+        ),
+        (
+            "simulation:\n  integrator: rk5\n",
+            "bad.yaml:2: simulation.integrator: unknown integrator 'rk5'; registered: euler, heun, rk4",
+        ),
+        (
+            "plant:\n  friction: {fc: 2.0, fs: 1.5}\n",
+            "bad.yaml:2: plant.friction.fs: must be >= fc = 2.0 (got 1.5)",
+        ),
+        ("plant: [1, 2\n", "bad.yaml:2: not valid YAML"),
+        ("- just\n- a list\n", "bad.yaml:1: expected a mapping of sections"),
+        ("noise:\n  std: 0.1\nnoise:\n  std: 0.2\n", "bad.yaml:3: noise: duplicate key"),
+        ("output:\n  every: 0\n", "bad.yaml:2: output.every: must be >= 1 (got 0)"),
+    ],
+)
 def test_bad_scenarios_get_one_line(bad_file, text, expected, tmp_path):
     path = bad_file(text)
     for command in ("run", "validate"):
@@ -108,14 +144,29 @@ def test_unknown_kind_suggests_the_closest(bad_file):
         assert kind in line
 
 
-@pytest.mark.parametrize("override, expected", [
-    ("plant.friction.sigma0=-5", "--set plant.friction.sigma0=-5: plant.friction.sigma0: must be > 0 (got -5)"),
-    ("plant.friction.sigma9=3", "--set plant.friction.sigma9=3: plant.friction.sigma9: unknown key"),
-    ("estimator.gamma", "--set estimator.gamma: expected dotted.path=value"),
-    ("noise.std.value=1", "--set noise.std.value=1: noise.std is not a section"),
-    ("estimator.kind=kalmann", "--set estimator.kind=kalmann: estimator.kind: unknown estimator 'kalmann'"),
-    ("simulation.sample_time=fast", "--set simulation.sample_time=fast: simulation.sample_time: expected a number"),
-])
+@pytest.mark.parametrize(
+    "override, expected",
+    [
+        (
+            "plant.friction.sigma0=-5",
+            "--set plant.friction.sigma0=-5: plant.friction.sigma0: must be > 0 (got -5)",
+        ),
+        (
+            "plant.friction.sigma9=3",
+            "--set plant.friction.sigma9=3: plant.friction.sigma9: unknown key",
+        ),
+        ("estimator.gamma", "--set estimator.gamma: expected dotted.path=value"),
+        ("noise.std.value=1", "--set noise.std.value=1: noise.std is not a section"),
+        (
+            "estimator.kind=kalmann",
+            "--set estimator.kind=kalmann: estimator.kind: unknown estimator 'kalmann'",
+        ),
+        (
+            "simulation.sample_time=fast",
+            "--set simulation.sample_time=fast: simulation.sample_time: expected a number",
+        ),
+    ],
+)
 def test_bad_overrides_get_one_line(override, expected):
     line = one_error_line(invoke("validate", PAPER, "--set", override))
     assert expected in line, line
@@ -123,7 +174,9 @@ def test_bad_overrides_get_one_line(override, expected):
 
 def test_bad_input_leaves_existing_results_untouched(tmp_path, bad_file):
     out = tmp_path / "keep.h5"
-    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+    assert (
+        invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+    )
     before = out.read_bytes()
     one_error_line(invoke("run", bad_file("plant:\n  mass: -1\n"), "--out", out, "--force"))
     one_error_line(invoke("run", PAPER, "--set", "noise.std=-1", "--out", out, "--force"))
@@ -150,17 +203,26 @@ def test_unwritable_outputs_fail_before_simulating(tmp_path):
     assert line == f"error: {a_file / 'x.h5'}: cannot create the folder: {a_file} is a file"
     line = one_error_line(invoke("run", PAPER, *SHORT, "--out", tmp_path))
     assert "is a directory; give a file name" in line
-    assert invoke("run", PAPER, *SHORT, "--quiet", "--out", tmp_path / "new" / "deep" / "r.h5").exit_code == 0
+    assert (
+        invoke(
+            "run", PAPER, *SHORT, "--quiet", "--out", tmp_path / "new" / "deep" / "r.h5"
+        ).exit_code
+        == 0
+    )
 
 
 def test_show_reads_back_what_run_wrote(tmp_path):
     out = tmp_path / "r.h5"
-    ran = json.loads(invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--json", "--out", out).stdout)
+    ran = json.loads(
+        invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--json", "--out", out).stdout
+    )
     shown = json.loads(invoke("show", out, "--json").stdout)
     assert shown["metrics"] == ran["metrics"] and shown["status"] == "ok"
     assert shown["signals"]["weights"]["shape"] == [200, 5]
     text = invoke("show", out).stdout
-    assert "rms_error" in text and "estimator/" not in text.split("signals:")[1]  # `true` has no internals
+    assert (
+        "rms_error" in text and "estimator/" not in text.split("signals:")[1]
+    )  # `true` has no internals
 
 
 def test_list_shows_every_registry_entry_with_parameters():
@@ -179,52 +241,80 @@ def test_validate_says_what_it_would_run():
 
 
 def test_python_dash_m_and_console_script_agree(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "frictionlab", "validate", PAPER],
-                         capture_output=True, text=True, env={**os.environ})
+    out = subprocess.run(
+        [sys.executable, "-m", "frictionlab", "validate", PAPER],
+        capture_output=True,
+        text=True,
+        env={**os.environ},
+    )
     assert out.returncode == 0 and "ok" in out.stdout
-    bad = subprocess.run([sys.executable, "-m", "frictionlab", "run", str(tmp_path / "x.yaml")],
-                         capture_output=True, text=True)
+    bad = subprocess.run(
+        [sys.executable, "-m", "frictionlab", "run", str(tmp_path / "x.yaml")],
+        capture_output=True,
+        text=True,
+    )
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert bad.stderr.strip() == f"error: {tmp_path / 'x.yaml'}: no such scenario file"
 
 
-@pytest.mark.parametrize("args, expected", [
-    (["run"], "error: frictionlab run: Missing argument 'scenario'."),
-    (["runn"], "error: frictionlab: No such command 'runn'. Did you mean 'run'?"),
-    (["run", PAPER, "--outt", "x.h5"], "error: frictionlab run: No such option: --outt"),
-])
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["run"], "error: frictionlab run: Missing argument 'scenario'."),
+        (["runn"], "error: frictionlab: No such command 'runn'. Did you mean 'run'?"),
+        (["run", PAPER, "--outt", "x.h5"], "error: frictionlab run: No such option: --outt"),
+    ],
+)
 def test_usage_errors_are_one_line_too(tmp_path, args, expected):
-    done = subprocess.run([sys.executable, "-m", "frictionlab", *args], capture_output=True,
-                          text=True, cwd=tmp_path, timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-m", "frictionlab", *args],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [done.stderr.strip()]
     assert done.stderr.startswith(expected), done.stderr
 
 
-@pytest.mark.parametrize("override, expected", [
-    ("plant.mass=.inf", "--set plant.mass=.inf: plant.mass: must be a finite number (got inf)"),
-    ("reference.amplitude=.nan", "reference.amplitude: must be a finite number (got nan)"),
-    ("controller.fuzzy.centers=[.nan, 0]", "controller.fuzzy.centers.0: must be a finite number"),
-    ("simulation.duration=.inf", "simulation.duration: must be a finite number (got inf)"),
-    ("simulation.duration=1.0e+7", "is 1e+10 samples, more than 100,000,000; check the units"),
-    ("simulation.sample_time=1.0e-300", "samples, more than 100,000,000; check the units"),
-    ("simulation.substeps=1000000000", "simulation.substeps: must be <= 10000"),
-    ("output.every=99999999999999999999999", "output.every: must be <="),
-    ("estimator.kind=[adaptive]", "estimator.kind: expected a name, one of: adaptive, "),
-    ("controller.kind={a: 1}", "controller.kind: expected a name, one of: adaptive-lugre, pd (got {'a': 1})"),
-    ("estimator.kind=yes", "estimator.kind: unknown estimator 'yes'"),  # YAML 1.2: not `true`
-    ("estimator={kind: high-gain, epsilon: 1.0e-200}", "estimator.epsilon: must be >= 1e-09"),
-    ("foo.bar=1", "--set foo.bar=1: foo: unknown key"),  # the --set, not the file, added it
-    ("plant.mass=true", "--set plant.mass=true: plant.mass: expected a number (got True)"),  # not 1 kg
-])
+@pytest.mark.parametrize(
+    "override, expected",
+    [
+        ("plant.mass=.inf", "--set plant.mass=.inf: plant.mass: must be a finite number (got inf)"),
+        ("reference.amplitude=.nan", "reference.amplitude: must be a finite number (got nan)"),
+        (
+            "controller.fuzzy.centers=[.nan, 0]",
+            "controller.fuzzy.centers.0: must be a finite number",
+        ),
+        ("simulation.duration=.inf", "simulation.duration: must be a finite number (got inf)"),
+        ("simulation.duration=1.0e+7", "is 1e+10 samples, more than 100,000,000; check the units"),
+        ("simulation.sample_time=1.0e-300", "samples, more than 100,000,000; check the units"),
+        ("simulation.substeps=1000000000", "simulation.substeps: must be <= 10000"),
+        ("output.every=99999999999999999999999", "output.every: must be <="),
+        ("estimator.kind=[adaptive]", "estimator.kind: expected a name, one of: adaptive, "),
+        (
+            "controller.kind={a: 1}",
+            "controller.kind: expected a name, one of: adaptive-lugre, pd (got {'a': 1})",
+        ),
+        ("estimator.kind=yes", "estimator.kind: unknown estimator 'yes'"),  # YAML 1.2: not `true`
+        ("estimator={kind: high-gain, epsilon: 1.0e-200}", "estimator.epsilon: must be >= 1e-09"),
+        ("foo.bar=1", "--set foo.bar=1: foo: unknown key"),  # the --set, not the file, added it
+        (
+            "plant.mass=true",
+            "--set plant.mass=true: plant.mass: expected a number (got True)",
+        ),  # not 1 kg
+    ],
+)
 def test_unphysical_values_and_kinds_are_one_line(override, expected):
     line = one_error_line(invoke("validate", PAPER, "--set", override))
     assert expected in line, line
 
 
 def test_a_record_too_large_for_memory_is_refused_before_running():
-    line = one_error_line(invoke("validate", PAPER, "--set", "simulation.duration=1.0e+5",
-                                 "--set", "output.every=1"))
+    line = one_error_line(
+        invoke("validate", PAPER, "--set", "simulation.duration=1.0e+5", "--set", "output.every=1")
+    )
     assert "output.every: 100,000,000 rows × 20 columns would record 14.9 GiB" in line
     assert "(output.every >= 4)" in line
 
@@ -237,27 +327,52 @@ def test_yaml_aliases_are_refused(bad_file):
 
 
 def test_json_has_no_infinity(tmp_path):
-    result = invoke("run", PAPER, "--set", "simulation.duration=0.01", "--set",
-                    "estimator={kind: levant, lipschitz: 1.0e+300}", "--out", tmp_path / "r.h5", "--json")
+    result = invoke(
+        "run",
+        PAPER,
+        "--set",
+        "simulation.duration=0.01",
+        "--set",
+        "estimator={kind: levant, lipschitz: 1.0e+300}",
+        "--out",
+        tmp_path / "r.h5",
+        "--json",
+    )
     assert result.exit_code == 0, result.output
     assert "Infinity" not in result.stdout and "NaN" not in result.stdout
     json.loads(result.stdout)
 
 
-@pytest.mark.parametrize("args, expected", [
-    (["--workers", "0"], "--workers must be >= 1 (got 0)"),
-    (["--seeds", "100000000"], "--seeds must be <= 10,000"),
-    (["--rerun-connect", ""], "--rerun-connect: give a viewer's URL"),
-])
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["--workers", "0"], "--workers must be >= 1 (got 0)"),
+        (["--seeds", "100000000"], "--seeds must be <= 10,000"),
+        (["--rerun-connect", ""], "--rerun-connect: give a viewer's URL"),
+    ],
+)
 def test_compare_options_out_of_range(tmp_path, args, expected):
-    line = one_error_line(invoke("compare", PAPER, "-e", "true", *SHORT, "--out", tmp_path / "c", *args))
+    line = one_error_line(
+        invoke("compare", PAPER, "-e", "true", *SHORT, "--out", tmp_path / "c", *args)
+    )
     assert expected in line, line
     assert not (tmp_path / "c").exists()
 
 
 def test_the_same_variant_in_another_order_is_one_variant(tmp_path):
-    line = one_error_line(invoke("compare", PAPER, "-e", "adaptive:gamma=2,k=3", "-e",
-                                 "adaptive:k=3,gamma=2", *SHORT, "--out", tmp_path / "c"))
+    line = one_error_line(
+        invoke(
+            "compare",
+            PAPER,
+            "-e",
+            "adaptive:gamma=2,k=3",
+            "-e",
+            "adaptive:k=3,gamma=2",
+            *SHORT,
+            "--out",
+            tmp_path / "c",
+        )
+    )
     assert "the same variant as --estimator adaptive:gamma=2,k=3" in line
 
 
@@ -266,10 +381,15 @@ def test_damaged_results_files_are_one_line(tmp_path):
     assert invoke("run", PAPER, *SHORT, "--out", good, "--quiet").exit_code == 0
     cases = {}
     for name, damage in {
-        "signals-a-dataset": lambda f: (f.__delitem__("signals"), f.create_dataset("signals", data=[1])),
+        "signals-a-dataset": lambda f: (
+            f.__delitem__("signals"),
+            f.create_dataset("signals", data=[1]),
+        ),
         "no-position-measured": lambda f: f["signals"].__delitem__("position_measured"),
-        "short-velocity": lambda f: (f["signals"].__delitem__("velocity"),
-                                     f["signals"].create_dataset("velocity", data=np.zeros(3))),
+        "short-velocity": lambda f: (
+            f["signals"].__delitem__("velocity"),
+            f["signals"].create_dataset("velocity", data=np.zeros(3)),
+        ),
     }.items():
         path = tmp_path / f"{name}.h5"
         path.write_bytes(good.read_bytes())
@@ -277,26 +397,37 @@ def test_damaged_results_files_are_one_line(tmp_path):
             damage(f)
         cases[name] = path
     for name, path in cases.items():
-        for command in (["show", path], ["view", path, "--rrd", tmp_path / f"{name}.rrd"],
-                        ["estimate", path, "-e", "kalman", "--out", tmp_path / f"{name}-e.h5"]):
+        for command in (
+            ["show", path],
+            ["view", path, "--rrd", tmp_path / f"{name}.rrd"],
+            ["estimate", path, "-e", "kalman", "--out", tmp_path / f"{name}-e.h5"],
+        ):
             line = one_error_line(invoke(*command))
             assert line.startswith(f"error: {path}:"), (command, line)
 
 
 def test_show_on_an_estimate_file_says_what_it_is(tmp_path):
     out = tmp_path / "e.h5"
-    assert invoke("estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", out).exit_code == 0
+    assert (
+        invoke(
+            "estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", out
+        ).exit_code
+        == 0
+    )
     line = one_error_line(invoke("show", out))
     assert "is an estimate file of `frictionlab estimate` (`frictionlab view` opens it)" in line
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("\ufefftime,position\n0,0\n0.1,1\n0.2,2\n", None),  # a byte-order mark (Excel) is fine
-    ("time,position\n0,0\n0.1,inf\n0.2,2\n", "position': not a finite number ('inf')"),
-    ("time,position\n0,0\n0.1,1e400\n0.2,2\n", "not a finite number ('1e400')"),
-    ("time,position\n-1e308,0\n1e308,1\n1.1e308,2\n", "log.csv: lines 2-3: time step inf s"),
-    ("time,position\n-1e308,0\n1e308,1\n", "no time step is a finite number of seconds"),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("\ufefftime,position\n0,0\n0.1,1\n0.2,2\n", None),  # a byte-order mark (Excel) is fine
+        ("time,position\n0,0\n0.1,inf\n0.2,2\n", "position': not a finite number ('inf')"),
+        ("time,position\n0,0\n0.1,1e400\n0.2,2\n", "not a finite number ('1e400')"),
+        ("time,position\n-1e308,0\n1e308,1\n1.1e308,2\n", "log.csv: lines 2-3: time step inf s"),
+        ("time,position\n-1e308,0\n1e308,1\n", "no time step is a finite number of seconds"),
+    ],
+)
 def test_csv_edge_cases(tmp_path, text, expected):
     path = tmp_path / "log.csv"
     path.write_text(text, encoding="utf-8")

@@ -1,5 +1,6 @@
 """The closed loop on the paper's plant: the known answer, convergence in Ts, divergence, chunks."""
 
+import itertools
 import math
 
 import numpy as np
@@ -10,9 +11,14 @@ from tests.conftest import scenario
 
 # simulation.md, "A known answer": an independent program of the same page.
 KNOWN_FULL_STATE = {
-    "rms_error": 0.0731129, "max_error": 0.393674, "rms_error_steady": 0.0306555,
-    "rms_velocity_error": 0.0, "rms_friction_error": 0.0823857, "rms_control": 1.04269,
-    "control_variation": 0.0751653, "final_position": 0.0220343,
+    "rms_error": 0.0731129,
+    "max_error": 0.393674,
+    "rms_error_steady": 0.0306555,
+    "rms_velocity_error": 0.0,
+    "rms_friction_error": 0.0823857,
+    "rms_control": 1.04269,
+    "control_variation": 0.0751653,
+    "final_position": 0.0220343,
 }
 
 
@@ -40,15 +46,19 @@ def test_compensation_beats_pd_by_an_order_of_magnitude(full_state, no_compensat
     # without compensation F̂ = 0, so the friction error is the friction itself
     f = no_compensation.signals["friction"]
     assert no_compensation.metrics["rms_friction_error"] == pytest.approx(
-        np.sqrt(np.mean(f ** 2)), rel=0.01)
+        np.sqrt(np.mean(f**2)), rel=0.01
+    )
 
 
 def test_sample_time_convergence_is_first_order(full_state):
     """Controller states advance by forward Euler, so the loop converges as O(Ts): halving Ts
     from 1 ms moves rms_error by < 0.5 %, and the differences halve with Ts."""
-    r = {ts: simulate(scenario("full-state", f"simulation.sample_time={ts}",
-                               "output.every=1000")).metrics["rms_error"]
-         for ts in (0.002, 0.0005)}
+    r = {
+        ts: simulate(
+            scenario("full-state", f"simulation.sample_time={ts}", "output.every=1000")
+        ).metrics["rms_error"]
+        for ts in (0.002, 0.0005)
+    }
     r[0.001] = full_state.metrics["rms_error"]
     assert abs(r[0.0005] - r[0.001]) / r[0.001] < 5e-3
     ratio = (r[0.002] - r[0.001]) / (r[0.001] - r[0.0005])
@@ -71,25 +81,30 @@ def test_published_filter_gains_diverge_and_keep_their_data():
 def test_divergence_by_overflow_is_told_apart():
     """With no position limit the same run goes on until a state overflows."""
     limited = simulate(scenario("paper", "simulation.duration=10"))
-    unlimited = simulate(scenario("paper", "simulation.duration=10",
-                                  "simulation.divergence_limit=1e300"))
+    unlimited = simulate(
+        scenario("paper", "simulation.duration=10", "simulation.divergence_limit=1e300")
+    )
     assert unlimited.status == "diverged" and unlimited.diverged_at >= limited.diverged_at
     assert "non-finite" in unlimited.diverged_reason
 
 
 def test_metrics_equal_numpy_over_every_sample():
-    run = simulate(scenario("full-state", "simulation.duration=30", "output.every=1",
-                            "metrics.steady_after=10"))
+    run = simulate(
+        scenario(
+            "full-state", "simulation.duration=30", "output.every=1", "metrics.steady_after=10"
+        )
+    )
     s = run.signals
     e = s["position_ref"] - s["position"]
     u = s["control"]
     steady = s["time"] >= 10
     expected = {
-        "rms_error": np.sqrt(np.mean(e ** 2)), "max_error": np.max(np.abs(e)),
+        "rms_error": np.sqrt(np.mean(e**2)),
+        "max_error": np.max(np.abs(e)),
         "rms_error_steady": np.sqrt(np.mean(e[steady] ** 2)),
         "rms_velocity_error": np.sqrt(np.mean((s["velocity_estimate"] - s["velocity"]) ** 2)),
         "rms_friction_error": np.sqrt(np.mean((s["friction_estimate"] - s["friction"]) ** 2)),
-        "rms_control": np.sqrt(np.mean(u ** 2)),
+        "rms_control": np.sqrt(np.mean(u**2)),
         "control_variation": np.sum(np.abs(np.diff(u))) / (len(u) * 0.001),
     }
     for key, value in expected.items():
@@ -97,12 +112,14 @@ def test_metrics_equal_numpy_over_every_sample():
 
 
 def test_chunked_run_is_bit_identical():
-    sc = scenario("paper-noisy", "estimator.gamma=2000", "estimator.k=100", "simulation.duration=20")
+    sc = scenario(
+        "paper-noisy", "estimator.gamma=2000", "estimator.k=100", "simulation.duration=20"
+    )
     whole = simulate(sc)
     seen = []
     chunked = simulate(sc, chunk_seconds=3.0, on_chunk=lambda run, a, b: seen.append((a, b)))
     assert len(seen) == 7 and seen[0][0] == 0 and seen[-1][1] == len(whole.signals["time"])
-    assert all(b == c for (_, b), (c, _) in zip(seen, seen[1:]))
+    assert all(b == c for (_, b), (c, _) in itertools.pairwise(seen))
     np.testing.assert_equal(whole.metrics, chunked.metrics)
     for name, values in whole.signals.items():
         np.testing.assert_array_equal(values, chunked.signals[name], err_msg=name)
@@ -125,8 +142,9 @@ def test_same_seed_same_bits_other_seed_other_noise():
 
 
 def test_noise_free_measurement_is_the_position(full_state):
-    np.testing.assert_array_equal(full_state.signals["position_measured"],
-                                  full_state.signals["position"])
+    np.testing.assert_array_equal(
+        full_state.signals["position_measured"], full_state.signals["position"]
+    )
 
 
 def test_nominal_mismatch_changes_the_loop():
@@ -139,14 +157,26 @@ def test_the_loop_stops_where_the_fuzzy_basis_is_0_over_0():
     """A noisy finite difference (std 4 mm at 1 ms: v̂ noise ≈ 5.7 m/s) reaches |v̂| > ~20 m/s,
     where every Gaussian of the paper's sets underflows and ζ = μ/Σμ is 0/0: F̂ and u are NaN
     and the run stops there, at the first such sample, as non-finite (simulation.md step 7)."""
-    sc = scenario("full-state", "estimator={kind: finite-difference}", "noise.std=0.004",
-                  "noise.seed=1", "simulation.duration=5", "output.every=1")
+    sc = scenario(
+        "full-state",
+        "estimator={kind: finite-difference}",
+        "noise.std=0.004",
+        "noise.seed=1",
+        "simulation.duration=5",
+        "output.every=1",
+    )
     run = simulate(sc)
     vhat = run.signals["velocity_estimate"]
     centers = np.array(sc.controller.fuzzy.centers)
     widths = sc.controller.fuzzy.width_array()
-    mu = np.exp(-((vhat[:, None] - centers) ** 2) / (2 * widths ** 2))
+    mu = np.exp(-((vhat[:, None] - centers) ** 2) / (2 * widths**2))
     (first, *_) = np.flatnonzero(mu.sum(axis=1) == 0)
-    assert run.status == "diverged" and run.diverged_reason.startswith("a plant or controller state")
-    assert run.samples == first + 1 and run.diverged_at == pytest.approx((first + 1) * 1e-3, abs=1e-12)
-    assert np.isnan(run.signals["control"][first]) and np.all(np.isfinite(run.signals["control"][:first]))
+    assert run.status == "diverged" and run.diverged_reason.startswith(
+        "a plant or controller state"
+    )
+    assert run.samples == first + 1 and run.diverged_at == pytest.approx(
+        (first + 1) * 1e-3, abs=1e-12
+    )
+    assert np.isnan(run.signals["control"][first]) and np.all(
+        np.isfinite(run.signals["control"][:first])
+    )

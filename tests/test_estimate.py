@@ -6,9 +6,8 @@ import math
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
-
 from conftest import CONFIGS
+from typer.testing import CliRunner
 
 from frictionlab.errors import UserError
 from frictionlab.estimate import best_lag, estimate, load_source
@@ -42,8 +41,8 @@ def test_finite_difference_is_half_a_sample_late(tmp_path):
     src = load_source(write(tmp_path, "sine.yaml", SINE))
     result = estimate(src, ["finite-difference"])
     m = result.estimates[0].metrics
-    ts, a_w2 = 0.001, 1.0 * (2 * math.pi * 0.5) ** 2     # |y''| peaks at A ω²
-    assert result.skip == pytest.approx(1.0)              # the first 10 % of the 10 s record
+    ts, a_w2 = 0.001, 1.0 * (2 * math.pi * 0.5) ** 2  # |y''| peaks at A ω²
+    assert result.skip == pytest.approx(1.0)  # the first 10 % of the 10 s record
     assert m["rms_error"] == pytest.approx(ts / 2 * a_w2 / math.sqrt(2), rel=1e-3)
     assert m["max_error"] == pytest.approx(ts / 2 * a_w2, rel=1e-3)
     assert m["lag"] == pytest.approx(ts / 2, rel=1e-3)
@@ -61,20 +60,28 @@ def test_best_lag_recovers_a_known_delay(tau_samples):
 def test_a_periodic_signal_reports_the_smallest_lag():
     ts = 0.001
     t = np.arange(20000) * ts
-    v = np.cos(2 * np.pi * t)                           # period 1 s, search ±2 s
+    v = np.cos(2 * np.pi * t)  # period 1 s, search ±2 s
     lag, _ = best_lag(0.9 * np.cos(2 * np.pi * (t - 0.004)), v, ts, 2000, 2000)
     assert lag == pytest.approx(0.004, abs=1e-6)
 
 
-@pytest.mark.parametrize("spec", [
-    Sine(amplitude=2.0, frequency=1.5, phase=0.3, offset=1.0, duration=4.0),
-    Chirp(amplitude=0.5, f0=0.2, f1=4.0, phase=0.1, duration=5.0),
-    SumOfSines(components=[{"amplitude": 1.0, "frequency": 0.3},
-                           {"amplitude": 0.2, "frequency": 2.0, "phase": 1.0}], duration=4.0),
-])
+@pytest.mark.parametrize(
+    "spec",
+    [
+        Sine(amplitude=2.0, frequency=1.5, phase=0.3, offset=1.0, duration=4.0),
+        Chirp(amplitude=0.5, f0=0.2, f1=4.0, phase=0.1, duration=5.0),
+        SumOfSines(
+            components=[
+                {"amplitude": 1.0, "frequency": 0.3},
+                {"amplitude": 0.2, "frequency": 2.0, "phase": 1.0},
+            ],
+            duration=4.0,
+        ),
+    ],
+)
 def test_analytic_derivatives(spec):
     t, h = np.linspace(0.1, spec.duration - 0.1, 400), 1e-5
-    y, v, a = spec.evaluate(t)
+    _y, v, a = spec.evaluate(t)
     (yp, vp, _), (ym, vm, _) = spec.evaluate(t + h), spec.evaluate(t - h)
     np.testing.assert_allclose(v, (yp - ym) / (2 * h), rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(a, (vp - vm) / (2 * h), rtol=1e-5, atol=1e-5)
@@ -94,15 +101,26 @@ def test_noise_follows_the_pcg64_convention(tmp_path):
     assert src.noise_std == 0.01
 
 
-@pytest.mark.parametrize("text, message", [
-    (SINE + "frequncy: 2\n", "s.yaml:6: frequncy: unknown key (expected one of: name, "),
-    (SINE.replace("sample_time: 0.001", "sample_time: -1"), "s.yaml:4: sample_time: must be > 0"),
-    (SINE.replace("kind: sine", "kind: sin"), "s.yaml:1: kind: unknown signal 'sin'; expected one "
-                                               "of: sine, chirp, sum-of-sines (did you mean 'sine'?)"),
-    ("kind: sum-of-sines\ncomponents:\n  - {amplitude: 1}\n",
-     "s.yaml:3: components.0.frequency: required"),
-    (SINE + "noise: {std: -1}\n", "s.yaml:6: noise.std: must be >= 0"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (SINE + "frequncy: 2\n", "s.yaml:6: frequncy: unknown key (expected one of: name, "),
+        (
+            SINE.replace("sample_time: 0.001", "sample_time: -1"),
+            "s.yaml:4: sample_time: must be > 0",
+        ),
+        (
+            SINE.replace("kind: sine", "kind: sin"),
+            "s.yaml:1: kind: unknown signal 'sin'; expected one "
+            "of: sine, chirp, sum-of-sines (did you mean 'sine'?)",
+        ),
+        (
+            "kind: sum-of-sines\ncomponents:\n  - {amplitude: 1}\n",
+            "s.yaml:3: components.0.frequency: required",
+        ),
+        (SINE + "noise: {std: -1}\n", "s.yaml:6: noise.std: must be >= 0"),
+    ],
+)
 def test_signal_spec_errors_name_file_line_and_key(text, message):
     with pytest.raises(UserError) as err:
         signal_from_text(text, "s.yaml")
@@ -125,8 +143,15 @@ def _simulated(tmp_path, every):
     from frictionlab.results import save_run
     from frictionlab.simulate import simulate
 
-    sc = load_scenario(CONFIGS / "paper.yaml", ["simulation.duration=5", f"output.every={every}",
-                                                "estimator.gamma=1000", "estimator.k=50"])
+    sc = load_scenario(
+        CONFIGS / "paper.yaml",
+        [
+            "simulation.duration=5",
+            f"output.every={every}",
+            "estimator.gamma=1000",
+            "estimator.k=50",
+        ],
+    )
     run = simulate(sc)
     return run, save_run(run, tmp_path / f"run{every}.h5")
 
@@ -174,11 +199,12 @@ def test_csv_matches_the_same_signal_from_a_spec(tmp_path):
 
 
 def test_irregular_csv_is_reported_by_line_and_refused(tmp_path):
-    t = np.delete(np.arange(1000) * 0.001, range(100, 105))   # 5 samples lost after row 99
-    t[500] += 0.0004                                          # and one late stamp
+    t = np.delete(np.arange(1000) * 0.001, range(100, 105))  # 5 samples lost after row 99
+    t[500] += 0.0004  # and one late stamp
     path = _csv(tmp_path / "gap.csv", t, np.sin(t))
-    result = CliRunner().invoke(cli(), ["estimate", str(path), "-e", "finite-difference",
-                                        "--out", str(tmp_path / "e.h5")])
+    result = CliRunner().invoke(
+        cli(), ["estimate", str(path), "-e", "finite-difference", "--out", str(tmp_path / "e.h5")]
+    )
     assert result.exit_code == 2
     lines = result.stderr.splitlines()
     assert lines[0] == f"error: {path}: lines 101-102: time step 0.006 s, median 0.001 s"
@@ -195,23 +221,39 @@ def test_missing_csv_values_are_reported(tmp_path):
     path = _csv(tmp_path / "holes.csv", t, np.sin(t), blank={50, 51, 52, 120})
     with pytest.raises(UserError) as err:
         load_source(path)
-    assert str(err.value).splitlines()[:2] == [f"{path}: lines 52-54: position missing",
-                                               f"{path}: line 122: position missing"]
-    with pytest.raises(UserError, match=r"holes.csv:1: no column 'pos' \(columns: time, position\); "
-                                        "choose one with --position-column"):
+    assert str(err.value).splitlines()[:2] == [
+        f"{path}: lines 52-54: position missing",
+        f"{path}: line 122: position missing",
+    ]
+    with pytest.raises(
+        UserError,
+        match=r"holes.csv:1: no column 'pos' \(columns: time, position\); "
+        "choose one with --position-column",
+    ):
         load_source(path, position_column="pos")
 
 
 def test_cli_writes_the_documented_layout(tmp_path):
     spec = write(tmp_path, "sine.yaml", SINE)
     out = tmp_path / "est.h5"
-    args = ["estimate", str(spec), "-e", "finite-difference", "-e", "adaptive:gamma=1000,k=50",
-            "--out", str(out), "--json"]
+    args = [
+        "estimate",
+        str(spec),
+        "-e",
+        "finite-difference",
+        "-e",
+        "adaptive:gamma=1000,k=50",
+        "--out",
+        str(out),
+        "--json",
+    ]
     result = CliRunner().invoke(cli(), args)
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert [row["estimator"] for row in data["table"]] == ["finite-difference",
-                                                           "adaptive:gamma=1000,k=50"]
+    assert [row["estimator"] for row in data["table"]] == [
+        "finite-difference",
+        "adaptive:gamma=1000,k=50",
+    ]
     with h5py.File(out) as f:
         assert f.attrs["format"] == "frictionlab-estimate" and f.attrs["source_kind"] == "signal"
         assert json.loads(f.attrs["variants"]) == ["finite-difference", "adaptive:gamma=1000,k=50"]
@@ -226,13 +268,26 @@ def test_cli_writes_the_documented_layout(tmp_path):
 
 
 def test_cli_bad_estimator_is_one_line(tmp_path):
-    result = CliRunner().invoke(cli(), ["estimate", str(CONFIGS / "signals" / "chirp.yaml"),
-                                        "-e", "adaptive:k=0", "--out", str(tmp_path / "x.h5")])
+    result = CliRunner().invoke(
+        cli(),
+        [
+            "estimate",
+            str(CONFIGS / "signals" / "chirp.yaml"),
+            "-e",
+            "adaptive:k=0",
+            "--out",
+            str(tmp_path / "x.h5"),
+        ],
+    )
     assert result.exit_code == 2
-    assert result.stderr.strip() == ("error: --estimator adaptive:k=0: estimator.k: must be > 0 (got 0)")
+    assert result.stderr.strip() == (
+        "error: --estimator adaptive:k=0: estimator.k: must be > 0 (got 0)"
+    )
 
 
-@pytest.mark.parametrize("preset", sorted((CONFIGS / "signals").glob("*.yaml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "preset", sorted((CONFIGS / "signals").glob("*.yaml")), ids=lambda p: p.stem
+)
 def test_signal_presets_are_valid(preset):
     src = load_source(preset)
     assert src.time.size > 1000 and src.velocity is not None

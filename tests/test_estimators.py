@@ -22,8 +22,13 @@ GUARD = 12345.678  # written past the internals: an estimator must never touch i
 
 def make(estimator: dict, ts: float, n: int, noise_std: float = 0.0):
     """The estimator section, validated inside a scenario with this sample time and noise."""
-    scenario = Scenario.model_validate({"estimator": estimator, "noise": {"std": noise_std},
-                                        "simulation": {"sample_time": ts, "duration": n * ts}})
+    scenario = Scenario.model_validate(
+        {
+            "estimator": estimator,
+            "noise": {"std": noise_std},
+            "simulation": {"sample_time": ts, "duration": n * ts},
+        }
+    )
     return scenario.estimator, scenario
 
 
@@ -49,7 +54,7 @@ def open_loop(estimator: dict, y, ts: float, v=None, noise_std: float = 0.0):
 
 
 def sine(ts, duration, amplitude=1.0, omega=1.0, offset=0.0):
-    t = np.arange(int(round(duration / ts))) * ts
+    t = np.arange(round(duration / ts)) * ts
     return t, offset + amplitude * np.sin(omega * t), amplitude * omega * np.cos(omega * t)
 
 
@@ -67,7 +72,7 @@ KINDS = sorted(ESTIMATORS)
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_contract_finite_on_a_sine(kind):
-    t, y, v = sine(1e-3, 2.0, amplitude=0.5, omega=2.0, offset=0.2)
+    _t, y, v = sine(1e-3, 2.0, amplitude=0.5, omega=2.0, offset=0.2)
     vhat, internals = open_loop({"kind": kind}, y, 1e-3, v)
     assert np.all(np.isfinite(vhat))
     assert np.all(np.isfinite(internals)), "every internal channel is written at every sample"
@@ -76,7 +81,7 @@ def test_contract_finite_on_a_sine(kind):
 @pytest.mark.parametrize("kind", KINDS)
 def test_contract_causal(kind):
     """Changing y_m,K changes nothing before t_K."""
-    t, y, v = sine(1e-3, 1.0, amplitude=0.5, omega=2.0)
+    _t, y, v = sine(1e-3, 1.0, amplitude=0.5, omega=2.0)
     K = 600
     changed = y.copy()
     changed[K:] += 0.01 * np.cos(np.arange(y.size - K))
@@ -89,7 +94,7 @@ def test_contract_causal(kind):
 @pytest.mark.parametrize("kind", KINDS)
 def test_contract_deterministic(kind):
     rng = np.random.default_rng(5)
-    t, y, v = sine(1e-3, 1.0)
+    _t, y, v = sine(1e-3, 1.0)
     y = y + rng.normal(0.0, 1e-3, y.size)
     a, ia = open_loop({"kind": kind}, y, 1e-3, v)
     b, ib = open_loop({"kind": kind}, y, 1e-3, v)
@@ -99,11 +104,12 @@ def test_contract_deterministic(kind):
 
 # --- dirty derivative -------------------------------------------------------------------------
 
+
 def test_dirty_derivative_is_the_specified_recurrence():
     """v̂_k = v̂_{k−1} + Ts/(τ+Ts)·((y_k − y_{k−1})/Ts − v̂_{k−1}), v̂_0 = 0: bit for bit."""
     ts, tau = 1e-3, 0.02
     rng = np.random.default_rng(1)
-    t, y, _ = sine(ts, 1.0, omega=3.0)
+    _t, y, _ = sine(ts, 1.0, omega=3.0)
     y = y + rng.normal(0.0, 1e-3, y.size)
     expected = [0.0]
     for k in range(1, y.size):
@@ -150,7 +156,7 @@ def test_noise_gain_finite_and_dirty_derivative():
 
 
 def test_dirty_derivative_without_filter_is_the_finite_difference():
-    t, y, _ = sine(1e-3, 0.5, omega=4.0)
+    _t, y, _ = sine(1e-3, 0.5, omega=4.0)
     dd, _ = open_loop({"kind": "dirty-derivative", "tau": 0.0}, y, 1e-3)
     fd, _ = open_loop({"kind": "finite-difference"}, y, 1e-3)
     np.testing.assert_allclose(dd, fd, rtol=1e-12, atol=1e-12)
@@ -158,11 +164,12 @@ def test_dirty_derivative_without_filter_is_the_finite_difference():
 
 # --- Levant's differentiator ------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("ts", [1e-3, 5e-4])
 def test_levant_ramp_exact_up_to_sampling(ts):
     """Order 1 on a ramp: after a finite time (< 1 s here) |z1 − a| ≤ 2 λ0 L Ts; order 2: O(L Ts²)."""
     slope, L = 0.3, 1.0
-    t = np.arange(int(round(4.0 / ts))) * ts
+    t = np.arange(round(4.0 / ts)) * ts
     y = 0.5 + slope * t
     v1, _ = open_loop({"kind": "levant", "lipschitz": L}, y, ts)
     assert np.abs(v1 - slope)[t >= 1.0].max() <= 2 * 1.1 * L * ts
@@ -206,6 +213,7 @@ def test_levant_noise_accuracy_is_square_root(eta):
 
 # --- high-gain observer -----------------------------------------------------------------------
 
+
 def test_high_gain_error_is_order_epsilon():
     """Sine A sin ωt: error ≈ A ω² (α1 ε/α2 + Ts/2) (observer lag plus the zero-order hold)."""
     ts, omega = 2e-4, 2.0
@@ -229,7 +237,7 @@ def test_high_gain_ramp_and_hold():
 def test_high_gain_stays_stable_below_the_sample_time():
     """ε < Ts (forward Euler diverges for ε < Ts/2): the exact discretisation stays bounded."""
     ts = 1e-3
-    t, y, v = sine(ts, 2.0, omega=2.0)
+    _t, y, v = sine(ts, 2.0, omega=2.0)
     for eps in (2e-3, 5e-4, 1e-4):
         vhat, internals = open_loop({"kind": "high-gain", "epsilon": eps}, y, ts)
         assert np.abs(vhat).max() <= 1.5 * np.abs(v).max()
@@ -246,6 +254,7 @@ def test_high_gain_noise_gain():
 
 
 # --- Kalman filter ----------------------------------------------------------------------------
+
 
 def wna_posterior(ts, q, r):
     """Steady a posteriori covariance of the WNA Kalman filter (discrete Riccati equation)."""
@@ -268,8 +277,9 @@ def test_kalman_reaches_the_riccati_steady_state_and_is_consistent():
     for k in range(1, n):
         x[k] = F @ x[k - 1] + w[k]
     y = x[:, 0] + rng.normal(0.0, math.sqrt(r), n)
-    vhat, internals = open_loop({"kind": "kalman", "process_noise": q, "measurement_noise": r},
-                                y, ts)
+    vhat, internals = open_loop(
+        {"kind": "kalman", "process_noise": q, "measurement_noise": r}, y, ts
+    )
     assert internals[-1, 1] == pytest.approx(posterior[1, 1], rel=1e-8)
     error = (vhat - x[:, 1])[5000:]
     assert np.mean(error**2) == pytest.approx(posterior[1, 1], rel=0.15)
@@ -294,6 +304,7 @@ def test_kalman_measurement_noise_defaults_to_the_scenario():
 
 # --- the paper's adaptive filter --------------------------------------------------------------
 
+
 @njit(cache=True)
 def paper_filter_update(p, s, ym, v, ts, out):  # frictionlab 0.1.0's adaptive.update, verbatim
     k, gamma = p[0], p[1]
@@ -308,12 +319,16 @@ def paper_filter_update(p, s, ym, v, ts, out):  # frictionlab 0.1.0's adaptive.u
 
 def test_adaptive_defaults_are_the_paper_filter_bit_for_bit():
     ts = 1e-3
-    t, y, _ = sine(ts, 5.0, omega=3.0)
+    _t, y, _ = sine(ts, 5.0, omega=3.0)
     y = y + np.random.default_rng(2).normal(0.0, 0.01, y.size)
     settings = {"kind": "adaptive", "k": 20.0, "gamma": 300.0}
     vhat, internals = open_loop(settings, y, ts)
     est, scenario = make(settings, ts, y.size)
-    p, s, out = est.parameters(scenario)[:2].copy(), np.array(est.initial_state(scenario)), np.zeros(3)
+    p, s, out = (
+        est.parameters(scenario)[:2].copy(),
+        np.array(est.initial_state(scenario)),
+        np.zeros(3),
+    )
     s[0] = y[0]
     for k in range(y.size):
         assert paper_filter_update(p, s, y[k], 0.0, ts, out) == vhat[k]
@@ -321,7 +336,7 @@ def test_adaptive_defaults_are_the_paper_filter_bit_for_bit():
 
 
 def ramp_and_sine(ts, duration, a=0.2, b=0.1, omega=1.0):
-    t = np.arange(int(round(duration / ts))) * ts
+    t = np.arange(round(duration / ts)) * ts
     return t, a * t + b * np.sin(omega * t), a + b * omega * np.cos(omega * t)
 
 
@@ -330,7 +345,7 @@ def test_adaptive_slides_and_theta_stops_adapting():
     stops (it does not follow y'), and ε̂ sgn(e_T) carries the mismatch: ε̂ ≥ max |θ̂ − y'|."""
     ts = 1e-3
     t, y, v = ramp_and_sine(ts, 60.0)
-    vhat, (theta, eps, e) = (lambda r: (r[0], r[1].T))(open_loop({"kind": "adaptive"}, y, ts))
+    _vhat, (theta, eps, e) = (lambda r: (r[0], r[1].T))(open_loop({"kind": "adaptive"}, y, ts))
     late = t >= 50.0
     assert np.abs(e[: int(1 / ts)]).max() > 0.05
     assert np.abs(e)[late].max() <= 2.2 * eps[late].max() * ts
@@ -368,6 +383,7 @@ def test_adaptive_switching_gain_grows_under_noise_and_leakage_or_deadzone_bound
 
 # --- closed loop ------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("kind", ["dirty-derivative", "levant", "high-gain", "kalman"])
 def test_closed_loop_smoke(kind, make_scenario):
     """The paper's example, 5 s, default estimator parameters: what happens is what is reported
@@ -382,8 +398,10 @@ def test_closed_loop_smoke(kind, make_scenario):
         assert np.all(np.isfinite(run.signals[f"estimator/{signal.name}"]))
 
 
-@pytest.mark.parametrize("name, problem", [("a/b", "is not a name"), ("", "is not a name"),
-                                           ("v_hat", "is taken"), ("time", "is taken")])
+@pytest.mark.parametrize(
+    "name, problem",
+    [("a/b", "is not a name"), ("", "is not a name"), ("v_hat", "is taken"), ("time", "is taken")],
+)
 def test_a_block_whose_signals_cannot_be_stored_is_refused(monkeypatch, name, problem):
     """A plugin's internals become HDF5 datasets, estimate-file fields and viewer selectors:
     distinct identifiers, not the estimate layout's own v_hat, error and time."""
@@ -402,5 +420,7 @@ def test_a_block_whose_signals_cannot_be_stored_is_refused(monkeypatch, name, pr
             return (Signal(name, "m", "an internal"),)
 
     monkeypatch.setitem(ESTIMATORS._entries, "odd", Odd)
-    with pytest.raises(UserError, match=f"estimator.kind: 'odd' records a signal {name!r} that {problem}"):
+    with pytest.raises(
+        UserError, match=f"estimator.kind: 'odd' records a signal {name!r} that {problem}"
+    ):
         validate({"estimator": {"kind": "odd"}}, "x.yaml")

@@ -21,7 +21,9 @@ def test_partition_of_unity_everywhere():
 def test_values_at_rest_from_the_gaussians():
     """At v = 0 with σ = 0.5: μ = exp(−v̄²/(2·0.25)) = e^−2, e^−0.5, 1, e^−0.5, e^−2."""
     mu = np.array([math.exp(-2), math.exp(-0.5), 1.0, math.exp(-0.5), math.exp(-2)])
-    np.testing.assert_allclose(fuzzy.evaluate(0.0, PAPER_CENTERS, 0.5)[0], mu / mu.sum(), rtol=1e-14)
+    np.testing.assert_allclose(
+        fuzzy.evaluate(0.0, PAPER_CENTERS, 0.5)[0], mu / mu.sum(), rtol=1e-14
+    )
 
 
 def test_mirror_symmetry_and_peaks():
@@ -53,8 +55,8 @@ def test_default_sets_are_the_papers():
 
 
 def test_widths_must_match_centres():
-    from frictionlab.errors import UserError
     from frictionlab.config import validate
+    from frictionlab.errors import UserError
 
     with pytest.raises(UserError, match=r"controller.fuzzy.widths: need one per centre"):
         validate({"controller": {"fuzzy": {"centers": [0, 1], "widths": [0.5]}}}, "x.yaml")

@@ -17,7 +17,7 @@ U, X0, T = 3.0, (0.0, 0.2, 1.0), 2.0
 
 def reference_solution():
     def rhs(t, x):
-        y, v, z = x
+        _y, v, z = x
         g = P[4] + (P[5] - P[4]) * math.exp(-((v / P[6]) ** 2))
         dz = v - P[1] * abs(v) * z / g
         return [v, (U - P[1] * z - P[2] * dz - P[3] * v) / P[0], dz]

@@ -27,12 +27,22 @@ print(json.dumps({"cached_before": cached, "jit": stats is not None,
 
 
 def probe(tmp_path: Path, env_extra: dict | None = None) -> dict:
-    env = {**os.environ, "FRICTIONLAB_CACHE_DIR": str(tmp_path / "kernels"),
-           "NUMBA_CACHE_DIR": str(tmp_path / "numba"), **(env_extra or {})}
+    env = {
+        **os.environ,
+        "FRICTIONLAB_CACHE_DIR": str(tmp_path / "kernels"),
+        "NUMBA_CACHE_DIR": str(tmp_path / "numba"),
+        **(env_extra or {}),
+    }
     script = tmp_path / "probe.py"  # a file: numba cannot cache code from `python -c`
     script.write_text(PROBE)
-    out = subprocess.run([sys.executable, str(script), str(ROOT / "configs" / "paper.yaml")],
-                         env=env, capture_output=True, text=True, check=True, cwd=tmp_path)
+    out = subprocess.run(
+        [sys.executable, str(script), str(ROOT / "configs" / "paper.yaml")],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=tmp_path,
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -51,9 +61,23 @@ def test_second_process_loads_the_cached_kernel(tmp_path):
 
 
 def test_cli_says_when_it_compiles(tmp_path):
-    env = {**os.environ, "FRICTIONLAB_CACHE_DIR": str(tmp_path / "k"), "NUMBA_CACHE_DIR": str(tmp_path / "n")}
-    cmd = [sys.executable, "-m", "frictionlab", "run", str(ROOT / "configs" / "paper.yaml"),
-           "--set", "simulation.duration=1", "--out", str(tmp_path / "r.h5"), "--force"]
+    env = {
+        **os.environ,
+        "FRICTIONLAB_CACHE_DIR": str(tmp_path / "k"),
+        "NUMBA_CACHE_DIR": str(tmp_path / "n"),
+    }
+    cmd = [
+        sys.executable,
+        "-m",
+        "frictionlab",
+        "run",
+        str(ROOT / "configs" / "paper.yaml"),
+        "--set",
+        "simulation.duration=1",
+        "--out",
+        str(tmp_path / "r.h5"),
+        "--force",
+    ]
     first = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp_path)
     second = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp_path)
     assert first.returncode == 0 and second.returncode == 0, first.stderr + second.stderr
@@ -103,20 +127,35 @@ def test_an_edited_helper_is_recompiled_into_its_unchanged_callers(tmp_path):
 
     from frictionlab.cache import PACKAGE
 
-    shutil.copytree(PACKAGE, tmp_path / "src" / "frictionlab",
-                    ignore=shutil.ignore_patterns("__pycache__"))
-    env = {**os.environ, "PYTHONPATH": str(tmp_path / "src"), "NUMBA_CACHE_DIR": str(tmp_path / "n"),
-           "FRICTIONLAB_CACHE_DIR": str(tmp_path / "k")}
+    shutil.copytree(
+        PACKAGE, tmp_path / "src" / "frictionlab", ignore=shutil.ignore_patterns("__pycache__")
+    )
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(tmp_path / "src"),
+        "NUMBA_CACHE_DIR": str(tmp_path / "n"),
+        "FRICTIONLAB_CACHE_DIR": str(tmp_path / "k"),
+    }
     script = tmp_path / "probe.py"
     script.write_text(EDIT_PROBE)
 
     def rms():
-        out = subprocess.run([sys.executable, str(script), str(ROOT / "configs" / "full-state.yaml")],
-                             env=env, capture_output=True, text=True, check=True, cwd=tmp_path)
+        out = subprocess.run(
+            [sys.executable, str(script), str(ROOT / "configs" / "full-state.yaml")],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=tmp_path,
+        )
         return json.loads(out.stdout.strip().splitlines()[-1])["rms"]
 
     before = rms()
     fuzzy = tmp_path / "src" / "frictionlab" / "fuzzy.py"
     # every weight to the first set: another friction model, so another tracking error
-    fuzzy.write_text(fuzzy.read_text().replace("        out[j] /= total", "        out[j] = 1.0 if j == 0 else 0.0"))
+    fuzzy.write_text(
+        fuzzy.read_text().replace(
+            "        out[j] /= total", "        out[j] = 1.0 if j == 0 else 0.0"
+        )
+    )
     assert rms() != before

@@ -45,14 +45,16 @@ def test_stribeck_curve_values():
 def test_driven_mass_reaches_the_force_balance():
     """Under a constant force the mass slides at the v* where u = g(v*) + σ2 v*."""
     p = PAPER.copy()
-    p[3] = 1.0  # σ2 = 1 N s/m so that v* is moderate: 2 = g(v*) + v* → v* = 1 (g(1) = fc + 0.5e−100)
+    p[3] = (
+        1.0  # σ2 = 1 N s/m so that v* is moderate: 2 = g(v*) + v* → v* = 1 (g(1) = fc + 0.5e−100)
+    )
     y, v, z = 0.0, 0.0, 0.0
     for _ in range(4000):  # 400 s: forty of the M/σ2 = 10 s velocity time constants
         y, v, z = advance(p, y, v, z, 2.0, 0.1, 10)
     assert v == pytest.approx(1.0, rel=1e-9)
     assert z == pytest.approx(lugre.stribeck(p, 1.0) / p[1], rel=1e-9)
     assert lugre.force(p, v, z) == pytest.approx(2.0, rel=1e-9)
-    dy, dv, dz = derivatives(p, y, v, z, 2.0)
+    _dy, dv, dz = derivatives(p, y, v, z, 2.0)
     assert dv == pytest.approx(0.0, abs=1e-9) and dz == pytest.approx(0.0, abs=1e-9)
 
 

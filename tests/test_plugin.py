@@ -30,21 +30,30 @@ def fake_install(tmp: Path, entry_points: dict[str, str] | None = None) -> dict[
     shutil.copytree(PLUGIN, source, ignore=shutil.ignore_patterns("__pycache__"))
     dist = tmp / "site" / f"{project['name'].replace('-', '_')}-{project['version']}.dist-info"
     dist.mkdir(parents=True)
-    (dist / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {project['name']}\n"
-                                   f"Version: {project['version']}\n")
+    (dist / "METADATA").write_text(
+        f"Metadata-Version: 2.1\nName: {project['name']}\nVersion: {project['version']}\n"
+    )
     (dist / "entry_points.txt").write_text(
-        "[frictionlab.estimators]\n" + "".join(f"{k} = {v}\n" for k, v in entry_points.items()))
+        "[frictionlab.estimators]\n" + "".join(f"{k} = {v}\n" for k, v in entry_points.items())
+    )
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(tmp / "site"), str(source),
-                                         env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(tmp / "site"), str(source), env.get("PYTHONPATH", "")]
+    ).rstrip(os.pathsep)
     env["FRICTIONLAB_CACHE_DIR"] = str(tmp / "cache")
     env["NUMBA_CACHE_DIR"] = str(tmp / "cache" / "numba")
     return env
 
 
 def frictionlab(env, *args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "frictionlab", *args], env=env, cwd=cwd,
-                          capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "frictionlab", *args],
+        env=env,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def cache_files(tmp: Path) -> set[Path]:
@@ -57,8 +66,16 @@ def test_plugin_is_listed_runs_and_its_kernel_is_cached(tmp_path):
     assert listed.returncode == 0, listed.stderr
     assert "central-lag" in listed.stdout and "test plugin" in listed.stdout
 
-    args = ("run", str(FULL_STATE), "--set", "estimator.kind=central-lag",
-            "--set", "simulation.duration=5", "--json", "--force")
+    args = (
+        "run",
+        str(FULL_STATE),
+        "--set",
+        "estimator.kind=central-lag",
+        "--set",
+        "simulation.duration=5",
+        "--json",
+        "--force",
+    )
     first = frictionlab(env, *args, "--out", str(tmp_path / "first.h5"))
     assert first.returncode == 0, first.stderr
     assert "compiling" in first.stderr
@@ -81,13 +98,16 @@ def test_plugin_is_listed_runs_and_its_kernel_is_cached(tmp_path):
 
 def test_plugin_entry_point_may_name_a_callable(tmp_path):
     env = fake_install(tmp_path, {"central-lag": "frictionlab_central_lag:register"})
-    check = ("from frictionlab.registry import ESTIMATORS\n"
-             "assert 'central-lag' in ESTIMATORS\n"
-             "import frictionlab_central_lag as plugin\n"
-             "assert plugin.HOOK_CALLED\n"
-             "print(ESTIMATORS.get('central-lag').module_name())\n")
-    done = subprocess.run([sys.executable, "-c", check], env=env, capture_output=True, text=True,
-                          timeout=120)
+    check = (
+        "from frictionlab.registry import ESTIMATORS\n"
+        "assert 'central-lag' in ESTIMATORS\n"
+        "import frictionlab_central_lag as plugin\n"
+        "assert plugin.HOOK_CALLED\n"
+        "print(ESTIMATORS.get('central-lag').module_name())\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", check], env=env, capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "frictionlab_central_lag"
 
@@ -95,10 +115,20 @@ def test_plugin_entry_point_may_name_a_callable(tmp_path):
 @pytest.mark.parametrize("kind", ["central-lag"])
 def test_unknown_plugin_kind_is_a_clear_error(tmp_path, kind):
     """Without the entry point the kind is unknown, and the message lists what is registered."""
-    env = dict(os.environ, FRICTIONLAB_CACHE_DIR=str(tmp_path / "cache"),
-               NUMBA_CACHE_DIR=str(tmp_path / "cache" / "numba"))
-    done = frictionlab(env, "run", str(FULL_STATE), "--set", f"estimator.kind={kind}",
-                       "--out", str(tmp_path / "x.h5"))
+    env = dict(
+        os.environ,
+        FRICTIONLAB_CACHE_DIR=str(tmp_path / "cache"),
+        NUMBA_CACHE_DIR=str(tmp_path / "cache" / "numba"),
+    )
+    done = frictionlab(
+        env,
+        "run",
+        str(FULL_STATE),
+        "--set",
+        f"estimator.kind={kind}",
+        "--out",
+        str(tmp_path / "x.h5"),
+    )
     assert done.returncode == 2
     assert "unknown estimator 'central-lag'" in done.stderr and "finite-difference" in done.stderr
 
@@ -106,8 +136,16 @@ def test_unknown_plugin_kind_is_a_clear_error(tmp_path, kind):
 def test_a_broken_plugin_does_not_break_other_runs(tmp_path):
     """A plugin that fails to import is reported where its kind is asked for, not everywhere."""
     env = fake_install(tmp_path, {"broken": "no_such_module_anywhere"})
-    ok = frictionlab(env, "run", str(FULL_STATE), "--set", "simulation.duration=1", "--quiet",
-                     "--out", str(tmp_path / "ok.h5"))
+    ok = frictionlab(
+        env,
+        "run",
+        str(FULL_STATE),
+        "--set",
+        "simulation.duration=1",
+        "--quiet",
+        "--out",
+        str(tmp_path / "ok.h5"),
+    )
     assert ok.returncode == 0, ok.stderr
     listed = frictionlab(env, "list")
     assert listed.returncode == 0 and "broken" in listed.stdout

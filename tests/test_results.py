@@ -13,16 +13,36 @@ from frictionlab import results
 from frictionlab.errors import UserError
 from tests.conftest import scenario
 
-SIGNALS = ("position", "position_measured", "position_ref", "velocity", "velocity_ref",
-           "velocity_estimate", "control", "friction", "friction_estimate", "bristle",
-           "bristle_estimate", "weights", "estimator/theta", "estimator/epsilon",
-           "estimator/filter_error")
+SIGNALS = (
+    "position",
+    "position_measured",
+    "position_ref",
+    "velocity",
+    "velocity_ref",
+    "velocity_estimate",
+    "control",
+    "friction",
+    "friction_estimate",
+    "bristle",
+    "bristle_estimate",
+    "weights",
+    "estimator/theta",
+    "estimator/epsilon",
+    "estimator/filter_error",
+)
 
 
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory):
-    run = frictionlab.simulate(scenario("paper", "estimator.gamma=2000", "estimator.k=100",
-                                        "simulation.duration=20", "noise.std=0.01"))
+    run = frictionlab.simulate(
+        scenario(
+            "paper",
+            "estimator.gamma=2000",
+            "estimator.k=100",
+            "simulation.duration=20",
+            "noise.std=0.01",
+        )
+    )
     path = frictionlab.save_run(run, tmp_path_factory.mktemp("r") / "run.h5")
     return run, path
 
@@ -46,9 +66,15 @@ def test_layout_follows_results_md(saved):
             assert ds.shape[0] == n and ds.attrs["units"] and ds.attrs["description"], name
             assert ds.dims[0][0].name == "/time", name
         assert f["signals/weights"].shape == (n, 5)
-        assert set(f["metrics"].attrs) >= {"rms_error", "max_error", "rms_error_steady",
-                                           "rms_velocity_error", "rms_friction_error",
-                                           "rms_control", "control_variation"}
+        assert set(f["metrics"].attrs) >= {
+            "rms_error",
+            "max_error",
+            "rms_error_steady",
+            "rms_velocity_error",
+            "rms_friction_error",
+            "rms_control",
+            "control_variation",
+        }
 
 
 def test_load_run_round_trip_and_rerun_is_bit_identical(saved):
@@ -86,8 +112,9 @@ def test_stale_partial_files_of_dead_writers_are_removed(tmp_path, saved):
         f.write_bytes(b"half")
     results.save_run(run, tmp_path / "new.h5")
     assert not dead.exists() and alive.exists()  # a user's own files, and no-PIDs, are kept
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([alive.name, "new.h5",
-                                                                 *(f.name for f in theirs)])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [alive.name, "new.h5", *(f.name for f in theirs)]
+    )
 
 
 def test_a_long_file_name_is_written(tmp_path, saved):

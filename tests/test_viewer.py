@@ -13,7 +13,6 @@ import time
 
 import numpy as np
 import pytest
-
 from conftest import CONFIGS
 
 SHORT = ["--set", "simulation.duration=10", "--set", "output.every=10"]
@@ -52,11 +51,13 @@ def read_rrd(path):
                     assert rows.value_lengths().to_pylist() == [1] * len(t)
                     for name, values in struct_fields(rows.flatten()):
                         temporal.setdefault(chunk.entity_path, {}).setdefault(name, []).append(
-                            (t, values.to_numpy(zero_copy_only=False).reshape(-1, 1)))
+                            (t, values.to_numpy(zero_copy_only=False).reshape(-1, 1))
+                        )
                 elif column.startswith("frictionlab:"):
                     v = np.array(batch.column(column).to_pylist(), dtype=float)
                     temporal.setdefault(chunk.entity_path, {}).setdefault(
-                        column.split(":", 1)[1], []).append((t, v))
+                        column.split(":", 1)[1], []
+                    ).append((t, v))
     out = {}
     for entity, components in temporal.items():
         for name, parts in components.items():
@@ -91,14 +92,19 @@ def read_blueprint(path):
             if col.endswith("display_name"):
                 views += [x[0] for x in batch.column(col).to_pylist() if x]
             elif col in ("SeriesLines:names", "VisualizerInstruction:component_map"):
-                visualizers.setdefault(chunk.entity_path, {})[col] = batch.column(col).to_pylist()[-1]
+                visualizers.setdefault(chunk.entity_path, {})[col] = batch.column(col).to_pylist()[
+                    -1
+                ]
     series = {}
     for path_, parts in visualizers.items():
         if "/ViewContents/overrides/" not in path_:
             continue
         target = "/" + path_.split("/ViewContents/overrides/", 1)[1].rsplit("/visualizers/", 1)[0]
-        (mapping,) = [m for m in parts["VisualizerInstruction:component_map"]
-                      if m["target"] == "Scalars:scalars"]
+        (mapping,) = [
+            m
+            for m in parts["VisualizerInstruction:component_map"]
+            if m["target"] == "Scalars:scalars"
+        ]
         assert mapping["source_kind"] == 1  # SourceComponent
         if mapping["source_component"] == "frictionlab:signals":
             signal = mapping["selector"].lstrip(".").replace(".", "/")
@@ -114,7 +120,9 @@ def check_matches(entities, static, run, slug, label, series=None):
     frictionlab:<name>): same rows, same times, same values; in `series` (of read_blueprint),
     each is drawn named after `label`."""
     t_ns = np.round(run.signals["time"] * 1e9).astype(np.int64)
-    widths = {name: 1 if v.ndim == 1 else v.shape[1] for name, v in run.signals.items() if name != "time"}
+    widths = {
+        name: 1 if v.ndim == 1 else v.shape[1] for name, v in run.signals.items() if name != "time"
+    }
     expected = {name for name, w in widths.items() if w > 0}
     components = entities[f"/runs/{slug}"]
     assert set(components) == expected
@@ -148,8 +156,15 @@ def test_run_rrd_matches_results_file(cli, tmp_path):
     components = entities["/runs/paper-adaptive"]
     assert components["weights"][1].shape[1] == 5
     assert {"estimator/theta", "estimator/epsilon", "estimator/filter_error"} <= set(components)
-    for title in ("position: y, y_d", "velocity: v, v_hat", "control: u", "friction: F, F_hat",
-                  "adaptive weights: k_hat", "estimator: theta_T", "paper adaptive"):
+    for title in (
+        "position: y, y_d",
+        "velocity: v, v_hat",
+        "control: u",
+        "friction: F, F_hat",
+        "adaptive weights: k_hat",
+        "estimator: theta_T",
+        "paper adaptive",
+    ):
         assert title in views
     # the paper's figures: y with y_d, v with v_hat, F with F_hat, each once
     assert series[("/runs/paper-adaptive", "position")] == [["paper adaptive y"]]
@@ -175,17 +190,26 @@ def test_view_overlays_runs_in_one_recording(cli, tmp_path):
     check_matches(entities, static, run_a, "paper-adaptive", "paper adaptive", series)
     check_matches(entities, static, run_b, "full-state-true", "full-state true", series)
     check_matches(entities, static, run_a, "paper-adaptive-2", "paper adaptive #2", series)
-    assert set(entities) == {"/runs/paper-adaptive", "/runs/full-state-true", "/runs/paper-adaptive-2"}
+    assert set(entities) == {
+        "/runs/paper-adaptive",
+        "/runs/full-state-true",
+        "/runs/paper-adaptive-2",
+    }
     assert {"paper adaptive", "full-state true", "paper adaptive #2"} <= set(views)
 
 
 def test_labels_are_unique():
     from frictionlab.viewer import labels
 
-    scs = [{"name": "paper", "estimator": {"kind": "adaptive"}}] * 3 + \
-          [{"name": "a b/c", "estimator": {"kind": "true"}}]
-    assert labels(scs) == [("paper adaptive", "paper-adaptive"), ("paper adaptive #2", "paper-adaptive-2"),
-                           ("paper adaptive #3", "paper-adaptive-3"), ("a b/c true", "a-b-c-true")]
+    scs = [{"name": "paper", "estimator": {"kind": "adaptive"}}] * 3 + [
+        {"name": "a b/c", "estimator": {"kind": "true"}}
+    ]
+    assert labels(scs) == [
+        ("paper adaptive", "paper-adaptive"),
+        ("paper adaptive #2", "paper-adaptive-2"),
+        ("paper adaptive #3", "paper-adaptive-3"),
+        ("a b/c true", "a-b-c-true"),
+    ]
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display check is Linux's")
@@ -195,7 +219,9 @@ def test_no_display_is_one_line_and_exit_2(cli, tmp_path, monkeypatch, command):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     out = tmp_path / "r.h5"
     if command == "view":
-        assert cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+        assert (
+            cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+        )
         result = cli("view", out)
     else:
         result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
@@ -215,8 +241,15 @@ def free_port():
 def test_connect_to_no_viewer_fails_before_simulating(cli, tmp_path):
     out = tmp_path / "r.h5"
     start = time.perf_counter()
-    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out,
-                 "--rerun-connect", f"rerun+http://127.0.0.1:{free_port()}/proxy")
+    result = cli(
+        "run",
+        CONFIGS / "full-state.yaml",
+        *SHORT,
+        "--out",
+        out,
+        "--rerun-connect",
+        f"rerun+http://127.0.0.1:{free_port()}/proxy",
+    )
     assert time.perf_counter() - start < 5
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
@@ -233,8 +266,11 @@ def grpc_server():
     if exe is None:
         pytest.skip("no viewer binary in the rerun-sdk wheel")
     port = free_port()
-    proc = subprocess.Popen([exe, "--serve-grpc", "--port", str(port), "--bind", "127.0.0.1"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [exe, "--serve-grpc", "--port", str(port), "--bind", "127.0.0.1"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 20
     while time.time() < deadline:
         try:
@@ -260,8 +296,7 @@ def test_streams_live_to_a_running_viewer(cli, tmp_path, grpc_server):
 
 
 def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypatch):
-    from frictionlab import load_run
-    from frictionlab import viewer
+    from frictionlab import load_run, viewer
     from frictionlab.viewer import runs, stream
 
     url, proc = grpc_server
@@ -277,8 +312,9 @@ def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypat
 
     monkeypatch.setattr(viewer.Live, "__call__", then_kill)
     out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
-    result = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd,
-                 "--rerun-connect", url)
+    result = cli(
+        "run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd, "--rerun-connect", url
+    )
     assert result.exit_code == 0, result.output
     lines = [line for line in result.stderr.splitlines() if line.startswith("rerun:")]
     assert len(lines) == 1 and "viewer stopped receiving" in lines[0], result.stderr
@@ -309,8 +345,22 @@ def test_compare_writes_its_runs_to_one_recording(cli, tmp_path):
     from frictionlab.viewer import unique
 
     rrd = tmp_path / "cmp.rrd"
-    result = cli("compare", CONFIGS / "paper.yaml", "-e", "adaptive:gamma=1000,k=50", "-e", "true",
-                 *SHORT, "--out", tmp_path / "cmp", "--workers", 1, "--rrd", rrd, "--json")
+    result = cli(
+        "compare",
+        CONFIGS / "paper.yaml",
+        "-e",
+        "adaptive:gamma=1000,k=50",
+        "-e",
+        "true",
+        *SHORT,
+        "--out",
+        tmp_path / "cmp",
+        "--workers",
+        1,
+        "--rrd",
+        rrd,
+        "--json",
+    )
     assert result.exit_code == 0, result.output
     runs = json.loads(result.stdout)["runs"]
     assert len(runs) == 2
@@ -326,8 +376,19 @@ def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
     import h5py
 
     out, rrd = tmp_path / "est.h5", tmp_path / "est.rrd"
-    result = cli("estimate", CONFIGS / "signals" / "chirp.yaml", "-e", "adaptive:gamma=1000,k=100",
-                 "-e", "kalman", "--out", out, "--rrd", rrd, "--json")
+    result = cli(
+        "estimate",
+        CONFIGS / "signals" / "chirp.yaml",
+        "-e",
+        "adaptive:gamma=1000,k=100",
+        "-e",
+        "kalman",
+        "--out",
+        out,
+        "--rrd",
+        rrd,
+        "--json",
+    )
     assert result.exit_code == 0, result.output
     rows = json.loads(result.stdout)["table"]
     entities, static = read_rrd(rrd)
@@ -347,7 +408,7 @@ def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
             vhat = f["estimates"][slug][()]
             np.testing.assert_array_equal(got["v_hat"][1][:, 0], vhat)
             np.testing.assert_array_equal(got["error"][1][:, 0], vhat - v)
-            internals = f["internals"][slug] if slug in f["internals"] else {}
+            internals = f["internals"].get(slug, {})
             assert set(got) == {"v_hat", "error", *internals}
             for name in internals:
                 np.testing.assert_array_equal(got[name][1][:, 0], internals[name][()])
@@ -401,10 +462,13 @@ def test_load_estimation_reads_back_what_estimate_saved(tmp_path):
 
 def test_rrd_that_is_a_folder_is_one_line_before_running(cli, tmp_path):
     out = tmp_path / "r.h5"
-    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", tmp_path, "--force")
+    result = cli(
+        "run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", tmp_path, "--force"
+    )
     assert result.exit_code == 2
-    assert result.stderr.strip().splitlines() == [f"error: {tmp_path}: is a folder; --rrd takes a "
-                                                  f"file name, e.g. {tmp_path / 'run.rrd'}"]
+    assert result.stderr.strip().splitlines() == [
+        f"error: {tmp_path}: is a folder; --rrd takes a file name, e.g. {tmp_path / 'run.rrd'}"
+    ]
     assert not out.exists()
 
 
@@ -417,8 +481,13 @@ def test_signals_land_where_the_blueprint_looks(tmp_path):
 
     n = 2 * CHUNK_ROWS + 1  # three send_columns calls, the last of one row
     t = np.arange(n) * 1e-3
-    signals = {"time": t, "a": np.sin(t), "estimator/theta": np.cos(t), "x-dot": t * t,
-               "w": np.column_stack([t, -t, 2 * t])}
+    signals = {
+        "time": t,
+        "a": np.sin(t),
+        "estimator/theta": np.cos(t),
+        "x-dot": t * t,
+        "w": np.column_stack([t, -t, 2 * t]),
+    }
     rec = rr.RecordingStream("test")
     rec.save(tmp_path / "s.rrd")
     log_signals(rec, "/e", signals, 0, n)
@@ -456,13 +525,34 @@ def test_ctrl_c_while_logging_leaves_no_recording(cli, tmp_path, monkeypatch):
 def test_rrd_is_named_rrd_and_never_a_file_the_command_reads_or_writes(cli, tmp_path, command):
     out = tmp_path / "r.h5"
     if command == "view":
-        assert cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+        assert (
+            cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+        )
         args = ["view", out, "--rrd", out, "--force"]
     elif command == "estimate":
-        args = ["estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", out, "--rrd", out]
+        args = [
+            "estimate",
+            CONFIGS / "signals" / "sine.yaml",
+            "-e",
+            "kalman",
+            "--out",
+            out,
+            "--rrd",
+            out,
+        ]
     elif command == "compare":
-        args = ["compare", CONFIGS / "paper.yaml", "-e", "true", *SHORT, "--out", tmp_path / "c",
-                "--rrd", tmp_path / "c" / "paper-true.h5", "--force"]
+        args = [
+            "compare",
+            CONFIGS / "paper.yaml",
+            "-e",
+            "true",
+            *SHORT,
+            "--out",
+            tmp_path / "c",
+            "--rrd",
+            tmp_path / "c" / "paper-true.h5",
+            "--force",
+        ]
     else:
         args = ["run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", out]
     before = sorted(tmp_path.rglob("*"))
@@ -493,7 +583,9 @@ def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_pat
     """rerun's times are int64 ns (|t| < 9.2e9 s): a record stamped 1e10 s and on is logged from 0."""
     t = 1e10 + np.arange(500) * 0.01
     path = tmp_path / "unix.csv"
-    path.write_text("time,position\n" + "".join(f"{x:.2f},{0.1 * math.sin(x - 1e10):.6f}\n" for x in t))
+    path.write_text(
+        "time,position\n" + "".join(f"{x:.2f},{0.1 * math.sin(x - 1e10):.6f}\n" for x in t)
+    )
     rrd = tmp_path / "u.rrd"
     result = cli("estimate", path, "-e", "kalman", "--out", tmp_path / "u.h5", "--rrd", rrd)
     assert result.exit_code == 0, result.output
@@ -505,8 +597,21 @@ def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_pat
 
 
 def test_too_many_runs_for_one_recording_are_refused_before_running(cli, tmp_path):
-    result = cli("compare", CONFIGS / "compare-noisy.yaml", *SHORT, "--seeds", 13, "-e", "true",
-                 "-e", "kalman", "--out", tmp_path / "c", "--rrd", tmp_path / "c.rrd")
+    result = cli(
+        "compare",
+        CONFIGS / "compare-noisy.yaml",
+        *SHORT,
+        "--seeds",
+        13,
+        "-e",
+        "true",
+        "-e",
+        "kalman",
+        "--out",
+        tmp_path / "c",
+        "--rrd",
+        tmp_path / "c.rrd",
+    )
     assert result.exit_code == 2
     (line,) = result.stderr.strip().splitlines()
     assert "26 runs in one recording" in line and "at most 24" in line
@@ -515,9 +620,11 @@ def test_too_many_runs_for_one_recording_are_refused_before_running(cli, tmp_pat
 
 def test_rerun_off_is_refused_before_running(cli, tmp_path, monkeypatch):
     monkeypatch.setenv("RERUN", "off")
-    for args in (["compare", CONFIGS / "paper.yaml", "-e", "true", *SHORT, "--out", tmp_path / "c"],
-                 ["estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", tmp_path / "e.h5"],
-                 ["run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "r.h5"]):
+    for args in (
+        ["compare", CONFIGS / "paper.yaml", "-e", "true", *SHORT, "--out", tmp_path / "c"],
+        ["estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", tmp_path / "e.h5"],
+        ["run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "r.h5"],
+    ):
         result = cli(*args, "--rrd", tmp_path / "x.rrd")
         assert result.exit_code == 2 and "Rerun logging is off" in result.stderr
     assert list(tmp_path.iterdir()) == []
@@ -525,25 +632,54 @@ def test_rerun_off_is_refused_before_running(cli, tmp_path, monkeypatch):
 
 def test_a_plus_in_a_label_does_not_merge_variants(cli, tmp_path):
     rrd = tmp_path / "c.rrd"
-    result = cli("compare", CONFIGS / "paper.yaml", "-e", "levant:lipschitz=1e+20", "-e",
-                 "levant:lipschitz=1e-20", *SHORT, "--out", tmp_path / "c", "--rrd", rrd, "--json")
+    result = cli(
+        "compare",
+        CONFIGS / "paper.yaml",
+        "-e",
+        "levant:lipschitz=1e+20",
+        "-e",
+        "levant:lipschitz=1e-20",
+        *SHORT,
+        "--out",
+        tmp_path / "c",
+        "--rrd",
+        rrd,
+        "--json",
+    )
     assert result.exit_code == 0, result.output
     entities, _ = read_rrd(rrd)
-    assert set(entities) == {"/runs/paper-levant-lipschitz-1.0e20", "/runs/paper-levant-lipschitz-1.0e-20"}
-    again = cli("compare", CONFIGS / "paper.yaml", "-e", "levant:lipschitz=1e20", "-e",
-                "levant:lipschitz=1e+20", *SHORT, "--out", tmp_path / "d")
+    assert set(entities) == {
+        "/runs/paper-levant-lipschitz-1.0e20",
+        "/runs/paper-levant-lipschitz-1.0e-20",
+    }
+    again = cli(
+        "compare",
+        CONFIGS / "paper.yaml",
+        "-e",
+        "levant:lipschitz=1e20",
+        "-e",
+        "levant:lipschitz=1e+20",
+        *SHORT,
+        "--out",
+        tmp_path / "d",
+    )
     assert again.exit_code == 2 and "the same variant" in again.stderr  # one number, two spellings
 
 
 def test_repeated_noisy_runs_are_labelled_by_their_seed():
     from frictionlab.viewer import labels
 
-    noisy = [{"name": "c", "estimator": {"kind": "kalman"}, "noise": {"std": 0.01, "seed": s}}
-             for s in (10, 2)]
+    noisy = [
+        {"name": "c", "estimator": {"kind": "kalman"}, "noise": {"std": 0.01, "seed": s}}
+        for s in (10, 2)
+    ]
     clean = [{"name": "c", "estimator": {"kind": "true"}, "noise": {"std": 0.0, "seed": 1}}] * 2
-    assert labels(noisy + clean) == [("c kalman seed 10", "c-kalman-seed-10"),
-                                     ("c kalman seed 2", "c-kalman-seed-2"),
-                                     ("c true", "c-true"), ("c true #2", "c-true-2")]
+    assert labels(noisy + clean) == [
+        ("c kalman seed 10", "c-kalman-seed-10"),
+        ("c kalman seed 2", "c-kalman-seed-2"),
+        ("c true", "c-true"),
+        ("c true #2", "c-true-2"),
+    ]
 
 
 def test_every_run_a_recording_holds_has_its_own_colour():

@@ -14,9 +14,13 @@ import typer
 
 from frictionlab.errors import UserError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="Friction compensation when only the position is measured: run, inspect "
-                       "and compare the Mitsunaga & Matsuo 2008 compensator and its estimators.")
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Friction compensation when only the position is measured: run, inspect "
+    "and compare the Mitsunaga & Matsuo 2008 compensator and its estimators.",
+)
 
 
 def user_errors(command):
@@ -31,7 +35,9 @@ def user_errors(command):
                 typer.echo(f"error: {line}", err=True)
             raise typer.Exit(err.exit_code) from None
         except KeyboardInterrupt:
-            typer.echo("interrupted: files already saved are complete; none is left half-written", err=True)
+            typer.echo(
+                "interrupted: files already saved are complete; none is left half-written", err=True
+            )
             raise typer.Exit(130) from None
 
     return wrapper
@@ -61,8 +67,9 @@ def table(head: list[str], body: list[list[str]], left: tuple[int, ...] = (0,)) 
     widths = [max(len(r[i]) for r in [head] + body) for i in range(len(head))]
 
     def line(row):
-        return "  ".join(c.ljust(w) if i in left else c.rjust(w)
-                         for i, (c, w) in enumerate(zip(row, widths))).rstrip()
+        return "  ".join(
+            c.ljust(w) if i in left else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths))
+        ).rstrip()
 
     return "\n".join([line(head), line(["-" * w for w in widths])] + [line(r) for r in body])
 

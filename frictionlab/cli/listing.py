@@ -18,8 +18,13 @@ def parameters(model: type[BaseModel], prefix: str = "") -> list[tuple[str, obje
         if isinstance(sub, type) and issubclass(sub, BaseModel):
             rows += parameters(sub, f"{prefix}{name}.")
         else:
-            rows.append((prefix + name, field.get_default(call_default_factory=True),
-                         field.description or ""))
+            rows.append(
+                (
+                    prefix + name,
+                    field.get_default(call_default_factory=True),
+                    field.description or "",
+                )
+            )
     return rows
 
 

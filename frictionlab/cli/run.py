@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -32,21 +31,36 @@ def register(app: typer.Typer) -> None:
     @user_errors
     def run(
         scenario: Path = typer.Argument(..., help="Scenario YAML file."),
-        set_: Optional[list[str]] = typer.Option(None, "--set", help=SET_HELP),
-        out: Optional[Path] = typer.Option(None, "--out", help="Results file (default: runs/<name>-<time>.h5)."),
+        set_: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
+        out: Path | None = typer.Option(
+            None, "--out", help="Results file (default: runs/<name>-<time>.h5)."
+        ),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing results file."),
-        as_json: bool = typer.Option(False, "--json", help="Print one JSON object and nothing else."),
+        as_json: bool = typer.Option(
+            False, "--json", help="Print one JSON object and nothing else."
+        ),
         quiet: bool = typer.Option(False, "--quiet", help="Print nothing but errors."),
-        fail_on_divergence: bool = typer.Option(False, "--fail-on-divergence",
-                                                help="Exit 3 when the run diverges."),
-        rerun: bool = typer.Option(False, "--rerun", help="Stream the run live to a Rerun viewer "
-                                   "it spawns (needs a display)."),
-        rerun_connect: Optional[str] = typer.Option(
-            None, "--rerun-connect", metavar="URL",
+        fail_on_divergence: bool = typer.Option(
+            False, "--fail-on-divergence", help="Exit 3 when the run diverges."
+        ),
+        rerun: bool = typer.Option(
+            False,
+            "--rerun",
+            help="Stream the run live to a Rerun viewer it spawns (needs a display).",
+        ),
+        rerun_connect: str | None = typer.Option(
+            None,
+            "--rerun-connect",
+            metavar="URL",
             help="Stream the run live to a running Rerun viewer (URL, HOST:PORT or PORT), "
-                 "e.g. rerun+http://127.0.0.1:9876/proxy."),
-        rrd: Optional[Path] = typer.Option(None, "--rrd", metavar="FILE", help="Save the run as a "
-                                           "Rerun recording (with or without a viewer)."),
+            "e.g. rerun+http://127.0.0.1:9876/proxy.",
+        ),
+        rrd: Path | None = typer.Option(
+            None,
+            "--rrd",
+            metavar="FILE",
+            help="Save the run as a Rerun recording (with or without a viewer).",
+        ),
     ):
         """Simulate SCENARIO, print its metrics and save one HDF5 results file."""
         from frictionlab.config import load_scenario
@@ -61,15 +75,23 @@ def register(app: typer.Typer) -> None:
         if rerun or rerun_connect is not None or rrd:  # rerun is imported only then
             from frictionlab.viewer import Live
 
-            live = Live(sc, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err,
-                        keep=[path])  # checks the viewer and the file before anything runs
+            live = Live(
+                sc,
+                spawn=rerun,
+                connect=rerun_connect,
+                rrd=rrd,
+                force=force,
+                notify=err,
+                keep=[path],
+            )  # checks the viewer and the file before anything runs
         if live is None:
             result = simulate(sc, notify=notify)
             save_run(result, path, force=force)
         else:
             try:
-                result = simulate(sc, notify=notify, on_chunk=live.on_chunk,
-                                  chunk_seconds=live.chunk_seconds)
+                result = simulate(
+                    sc, notify=notify, on_chunk=live.on_chunk, chunk_seconds=live.chunk_seconds
+                )
                 live.send_rest(result)  # rerun encodes the rows while the results file is written
             except BaseException:  # Ctrl-C, or a failing kernel: no recording is left behind
                 live.abort()

@@ -23,16 +23,23 @@ def register(app: typer.Typer) -> None:
         run = load_run(results)
         if as_json:
             summary = run.summary()
-            summary.update(created=run.attrs.get("created"), scenario=run.scenario_text,
-                           frictionlab_version=run.attrs.get("frictionlab_version"),
-                           signals={k: {"shape": list(v.shape), "units": run.meta[k][0]}
-                                    for k, v in run.signals.items()})
+            summary.update(
+                created=run.attrs.get("created"),
+                scenario=run.scenario_text,
+                frictionlab_version=run.attrs.get("frictionlab_version"),
+                signals={
+                    k: {"shape": list(v.shape), "units": run.meta[k][0]}
+                    for k, v in run.signals.items()
+                },
+            )
             echo_json(summary)
             return
-        typer.echo(f"{results}  (created {run.attrs.get('created')}, frictionlab "
-                   f"{run.attrs.get('frictionlab_version')})")
+        typer.echo(
+            f"{results}  (created {run.attrs.get('created')}, frictionlab "
+            f"{run.attrs.get('frictionlab_version')})"
+        )
         typer.echo(format_metrics(run))
         typer.echo("signals:")
         for name, values in run.signals.items():
             units, description = run.meta[name]
-            typer.echo(f"  {name:<24} {str(values.shape):<12} [{units}] {description}")
+            typer.echo(f"  {name:<24} {values.shape!s:<12} [{units}] {description}")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -16,13 +15,15 @@ def register(app: typer.Typer) -> None:
     @user_errors
     def validate(
         scenario: Path = typer.Argument(..., help="Scenario YAML file."),
-        set_: Optional[list[str]] = typer.Option(None, "--set", help=SET_HELP),
+        set_: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
     ):
         """Validate SCENARIO (and overrides); print what it would run."""
         from frictionlab.config import load_scenario
 
         sc = load_scenario(scenario, set_ or [])
         sim = sc.simulation
-        typer.echo(f"{scenario}: ok: {sc.name}: estimator {sc.estimator.kind_key}, controller "
-                   f"{sc.controller.kind_key}, {sim.integrator} x{sim.substeps}, "
-                   f"{sim.samples} samples of {sim.sample_time:g} s, noise std {sc.noise.std:g} m")
+        typer.echo(
+            f"{scenario}: ok: {sc.name}: estimator {sc.estimator.kind_key}, controller "
+            f"{sc.controller.kind_key}, {sim.integrator} x{sim.substeps}, "
+            f"{sim.samples} samples of {sim.sample_time:g} s, noise std {sc.noise.std:g} m"
+        )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -15,13 +14,23 @@ def register(app: typer.Typer) -> None:
     @app.command()
     @user_errors
     def view(
-        results: list[Path] = typer.Argument(..., metavar="RUN.h5...", help="Results files (or "
-                                             "one estimate file of `frictionlab estimate`)."),
-        rrd: Optional[Path] = typer.Option(None, "--rrd", metavar="FILE", help="Write the runs to "
-                                           "one Rerun recording instead of opening a viewer."),
-        rerun: bool = typer.Option(False, "--rerun", help="Also open a viewer when --rrd is given."),
-        rerun_connect: Optional[str] = typer.Option(None, "--rerun-connect", metavar="URL",
-                                                    help="Send the runs to a running Rerun viewer."),
+        results: list[Path] = typer.Argument(
+            ...,
+            metavar="RUN.h5...",
+            help="Results files (or one estimate file of `frictionlab estimate`).",
+        ),
+        rrd: Path | None = typer.Option(
+            None,
+            "--rrd",
+            metavar="FILE",
+            help="Write the runs to one Rerun recording instead of opening a viewer.",
+        ),
+        rerun: bool = typer.Option(
+            False, "--rerun", help="Also open a viewer when --rrd is given."
+        ),
+        rerun_connect: str | None = typer.Option(
+            None, "--rerun-connect", metavar="URL", help="Send the runs to a running Rerun viewer."
+        ),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing --rrd file."),
     ):
         """Open results files in a Rerun viewer it spawns, overlaid (or write them with --rrd);
@@ -36,17 +45,21 @@ def register(app: typer.Typer) -> None:
         estimates = [path for path in results if file_format(path) == ESTIMATE_FORMAT]
         if estimates:
             if len(results) > 1:
-                raise UserError(f"{estimates[0]}: an estimate file is viewed alone, not with "
-                                "other files")
+                raise UserError(
+                    f"{estimates[0]}: an estimate file is viewed alone, not with other files"
+                )
             result = load_estimation(estimates[0])
-            show_estimation(result, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force,
-                            notify=err)
+            show_estimation(
+                result, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force, notify=err
+            )
             typer.echo(f"{estimates[0]}: estimate of {result.source.name} → /estimate/*")
             if rrd is not None:
                 typer.echo(f"saved {rrd}")
             return
         runs = [load_run(path) for path in results]
-        names = show_runs(runs, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force, notify=err)
+        names = show_runs(
+            runs, spawn=spawn, connect=rerun_connect, rrd=rrd, force=force, notify=err
+        )
         for path, (label, slug) in zip(results, names):
             typer.echo(f"{path}: {label} → /runs/{slug}")
         if rrd is not None:

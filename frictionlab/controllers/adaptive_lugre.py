@@ -44,7 +44,9 @@ class Fuzzy(Section):
     @model_validator(mode="after")
     def _one_per_centre(self):
         if isinstance(self.widths, list) and len(self.widths) != len(self.centers):
-            raise ValueError(f"widths: need one per centre ({len(self.centers)}), got {len(self.widths)}")
+            raise ValueError(
+                f"widths: need one per centre ({len(self.centers)}), got {len(self.widths)}"
+            )
         return self
 
     def width_array(self) -> np.ndarray:
@@ -54,7 +56,9 @@ class Fuzzy(Section):
 class LuGreInitial(Section):
     bristle: float = Field(0.0, description="ẑ(0) [m]")
     filter: float = Field(0.0, description="e_f(0) [m]")
-    weights: float | list[float] = Field(0.0, description="k̂(0), one for all or one per centre [s/m]")
+    weights: float | list[float] = Field(
+        0.0, description="k̂(0), one for all or one per centre [s/m]"
+    )
 
 
 @CONTROLLERS.register("adaptive-lugre")
@@ -75,15 +79,29 @@ class AdaptiveLuGre(Controller):
     def _weights_per_centre(self):
         w = self.initial.weights
         if isinstance(w, list) and len(w) != len(self.fuzzy.centers):
-            raise ValueError(f"initial.weights: need one per centre ({len(self.fuzzy.centers)}), got {len(w)}")
+            raise ValueError(
+                f"initial.weights: need one per centre ({len(self.fuzzy.centers)}), got {len(w)}"
+            )
         return self
 
     def parameters(self, scenario) -> np.ndarray:
         m, s0, s1, s2 = self.nominal.resolve(scenario.plant)
         rho = s0 / s1
         c = (self.kp - rho * self.kd + m * rho * rho) / s0
-        head = [m, s0, s1, s2, self.kp, self.kd, self.k0, self.k1, self.adaptation_gain, rho, c,
-                len(self.fuzzy.centers)]
+        head = [
+            m,
+            s0,
+            s1,
+            s2,
+            self.kp,
+            self.kd,
+            self.k0,
+            self.k1,
+            self.adaptation_gain,
+            rho,
+            c,
+            len(self.fuzzy.centers),
+        ]
         return np.concatenate([head, self.fuzzy.centers, self.fuzzy.width_array()])
 
     def initial_state(self, scenario) -> np.ndarray:
@@ -95,16 +113,18 @@ class AdaptiveLuGre(Controller):
         return (
             Signal("friction_estimate", "N", "F̂ = σ0 ẑ + σ1 ẑ' + σ2 v̂"),
             Signal("bristle_estimate", "m", "ẑ, the observed bristle deflection"),
-            Signal("weights", "s/m", "k̂, the adapted fuzzy weights of α", width=len(self.fuzzy.centers)),
+            Signal(
+                "weights", "s/m", "k̂, the adapted fuzzy weights of α", width=len(self.fuzzy.centers)
+            ),
         )
 
 
 @njit(cache=True)
 def update(p, s, t, yd, yd1, yd2, ym, vhat, ts, out):
     n = int(p[N])
-    k_hat = s[WEIGHTS:WEIGHTS + n]
-    zeta = s[WEIGHTS + n:WEIGHTS + 2 * n]
-    basis(vhat, p[BASIS:BASIS + n], p[BASIS + n:BASIS + 2 * n], zeta)
+    k_hat = s[WEIGHTS : WEIGHTS + n]
+    zeta = s[WEIGHTS + n : WEIGHTS + 2 * n]
+    basis(vhat, p[BASIS : BASIS + n], p[BASIS + n : BASIS + 2 * n], zeta)
 
     e = yd - ym
     e_dot = yd1 - vhat

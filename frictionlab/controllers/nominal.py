@@ -22,5 +22,9 @@ class Nominal(NominalMass):
         """(M, σ0, σ1, σ2) the controller uses."""
         f = plant.friction
         pick = lambda mine, true: true if mine is None else mine  # noqa: E731
-        return (pick(self.mass, plant.mass), pick(self.sigma0, f.sigma0),
-                pick(self.sigma1, f.sigma1), pick(self.sigma2, f.sigma2))
+        return (
+            pick(self.mass, plant.mass),
+            pick(self.sigma0, f.sigma0),
+            pick(self.sigma1, f.sigma1),
+            pick(self.sigma2, f.sigma2),
+        )

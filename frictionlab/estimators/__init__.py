@@ -8,4 +8,11 @@ lists them all and says how to write one.
 """
 
 from frictionlab.estimators import (  # noqa: F401  (registers them)
-    adaptive, dirty_derivative, finite_difference, high_gain, kalman, levant, true)
+    adaptive,
+    dirty_derivative,
+    finite_difference,
+    high_gain,
+    kalman,
+    levant,
+    true,
+)

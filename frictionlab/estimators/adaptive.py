@@ -43,16 +43,23 @@ class AdaptiveFilter(Estimator):
     kind: Literal["adaptive"] = "adaptive"
     k: float = Field(1.0, gt=0, description="observer gain k [1/s]")
     gamma: float = Field(0.5, gt=0, description="adaptation gain γ [1/s²]")
-    leakage: float = Field(0.0, ge=0, description="leakage of ε̂_T, ε̂_T' = |e_T| − leakage·ε̂_T "
-                                                  "[1/s]; 0: the paper's law")
-    deadzone: float = Field(0.0, ge=0, description="no adaptation of θ̂_T, ε̂_T while |e_T| < "
-                                                   "deadzone [m]; 0: the paper's law")
+    leakage: float = Field(
+        0.0,
+        ge=0,
+        description="leakage of ε̂_T, ε̂_T' = |e_T| − leakage·ε̂_T [1/s]; 0: the paper's law",
+    )
+    deadzone: float = Field(
+        0.0,
+        ge=0,
+        description="no adaptation of θ̂_T, ε̂_T while |e_T| < deadzone [m]; 0: the paper's law",
+    )
     initial: AdaptiveInitial = AdaptiveInitial()
 
     def parameters(self, scenario) -> np.ndarray:
         use_first = self.initial.y_hat is None
-        return np.array([self.k, self.gamma, 1.0 if use_first else 0.0, self.leakage,
-                         self.deadzone])
+        return np.array(
+            [self.k, self.gamma, 1.0 if use_first else 0.0, self.leakage, self.deadzone]
+        )
 
     def initial_state(self, scenario) -> np.ndarray:
         y_hat = 0.0 if self.initial.y_hat is None else self.initial.y_hat

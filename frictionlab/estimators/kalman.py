@@ -36,12 +36,15 @@ class Kalman(Estimator):
     summary = "Kalman filter on a white-noise-acceleration model (a posteriori velocity)"
 
     kind: Literal["kalman"] = "kalman"
-    process_noise: float = Field(1.0, gt=0, description="q, spectral density of the white "
-                                                        "acceleration [m²/s³]")
-    measurement_noise: float | None = Field(None, gt=0, description="r, measurement variance "
-                                            "[m²]; null: noise.std² (at least 1e-10 m²)")
-    initial_velocity_std: float = Field(1.0, ge=0, description="σ_v0, prior std of the velocity "
-                                                               "at t_0 [m/s]")
+    process_noise: float = Field(
+        1.0, gt=0, description="q, spectral density of the white acceleration [m²/s³]"
+    )
+    measurement_noise: float | None = Field(
+        None, gt=0, description="r, measurement variance [m²]; null: noise.std² (at least 1e-10 m²)"
+    )
+    initial_velocity_std: float = Field(
+        1.0, ge=0, description="σ_v0, prior std of the velocity at t_0 [m/s]"
+    )
 
     def measurement_variance(self, scenario) -> float:
         if self.measurement_noise is not None:
@@ -49,15 +52,18 @@ class Kalman(Estimator):
         return max(scenario.noise.std**2, R_FLOOR)
 
     def parameters(self, scenario) -> np.ndarray:
-        return np.array([self.process_noise, self.measurement_variance(scenario),
-                         self.initial_velocity_std**2])
+        return np.array(
+            [self.process_noise, self.measurement_variance(scenario), self.initial_velocity_std**2]
+        )
 
     def initial_state(self, scenario) -> np.ndarray:
         return np.zeros(6)
 
     def internals(self):
-        return (Signal("position", "m", "x̂_0, the filtered position"),
-                Signal("velocity_variance", "m^2/s^2", "P11, the a posteriori velocity variance"))
+        return (
+            Signal("position", "m", "x̂_0, the filtered position"),
+            Signal("velocity_variance", "m^2/s^2", "P11, the a posteriori velocity variance"),
+        )
 
 
 @njit(cache=True)

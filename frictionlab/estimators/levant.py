@@ -45,8 +45,9 @@ class Levant(Estimator):
     summary = "Levant's robust exact (super-twisting) differentiator, order 1 or 2"
 
     kind: Literal["levant"] = "levant"
-    lipschitz: float = Field(1.0, gt=0, description="L, bound on |y''| (order 1) [m/s²] or "
-                                                    "|y'''| (order 2) [m/s³]")
+    lipschitz: float = Field(
+        1.0, gt=0, description="L, bound on |y''| (order 1) [m/s²] or |y'''| (order 2) [m/s³]"
+    )
     order: Literal[1, 2] = Field(1, description="differentiator order n (1: super-twisting) [-]")
     lambda0: float = Field(1.1, gt=0, description="λ0, gain of the sgn term [-]")
     lambda1: float = Field(1.5, gt=0, description="λ1, gain of the |·|^{1/2} term [-]")
@@ -54,8 +55,14 @@ class Levant(Estimator):
 
     def parameters(self, scenario) -> np.ndarray:
         L = self.lipschitz
-        return np.array([float(self.order), self.lambda0 * L, self.lambda1 * np.sqrt(L),
-                         self.lambda2 * np.cbrt(L)])
+        return np.array(
+            [
+                float(self.order),
+                self.lambda0 * L,
+                self.lambda1 * np.sqrt(L),
+                self.lambda2 * np.cbrt(L),
+            ]
+        )
 
     def initial_state(self, scenario) -> np.ndarray:
         return np.zeros(3)

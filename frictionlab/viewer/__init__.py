@@ -10,15 +10,50 @@
 rerun is imported only by the functions that log, never by `import frictionlab`.
 """
 
-from frictionlab.viewer.estimates import (estimation_blueprint, estimation_signals, log_estimation,
-                                          show_estimation)
+from frictionlab.viewer.estimates import (
+    estimation_blueprint,
+    estimation_signals,
+    log_estimation,
+    show_estimation,
+)
 from frictionlab.viewer.layout import CHUNK_ROWS, log_signals, source
-from frictionlab.viewer.runs import (LIVE_CHUNK_SECONDS, Live, blueprint, entity, log_rows, log_runs,
-                                     log_text, scenario_signals, show_runs, signals_of)
+from frictionlab.viewer.runs import (
+    LIVE_CHUNK_SECONDS,
+    Live,
+    blueprint,
+    entity,
+    log_rows,
+    log_runs,
+    log_text,
+    scenario_signals,
+    show_runs,
+    signals_of,
+)
 from frictionlab.viewer.stream import Stream, check, check_viewer
 from frictionlab.viewer.style import labels, style, unique
 
-__all__ = ["CHUNK_ROWS", "LIVE_CHUNK_SECONDS", "Live", "Stream", "blueprint", "check", "check_viewer",
-           "entity", "estimation_blueprint", "estimation_signals", "labels", "log_estimation",
-           "log_rows", "log_runs", "log_signals", "log_text", "scenario_signals", "show_estimation",
-           "show_runs", "signals_of", "source", "style", "unique"]
+__all__ = [
+    "CHUNK_ROWS",
+    "LIVE_CHUNK_SECONDS",
+    "Live",
+    "Stream",
+    "blueprint",
+    "check",
+    "check_viewer",
+    "entity",
+    "estimation_blueprint",
+    "estimation_signals",
+    "labels",
+    "log_estimation",
+    "log_rows",
+    "log_runs",
+    "log_signals",
+    "log_text",
+    "scenario_signals",
+    "show_estimation",
+    "show_runs",
+    "signals_of",
+    "source",
+    "style",
+    "unique",
+]

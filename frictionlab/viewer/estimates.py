@@ -15,7 +15,9 @@ from frictionlab.viewer.style import ROLE, SERIES, style, unique
 from frictionlab.viewer.style import colour as colour_of
 from frictionlab.viewer.views import series_view, time_axis
 
-ESTIMATE = "/estimate"  # /estimate/input: y_m and v; /estimate/<variant slug>: v_hat, error, internals
+ESTIMATE = (
+    "/estimate"  # /estimate/input: y_m and v; /estimate/<variant slug>: v_hat, error, internals
+)
 
 
 def estimation_signals(result) -> dict[str, dict[str, np.ndarray]]:
@@ -51,21 +53,30 @@ def _estimate_paths(result) -> list[str]:
 def estimation_markdown(result) -> str:
     """The estimation's text panel: the source, notes, and the table of the variants' metrics."""
     src = result.source
-    lines = [f"# estimate: {src.name}", "", f"**source:** `{src.path}` ({src.kind}), {src.time.size} "
-             f"samples at {src.sample_time:g} s; metrics after its first {result.skip:g} s, lag within "
-             f"±{result.max_lag:g} s", ""]
+    lines = [
+        f"# estimate: {src.name}",
+        "",
+        f"**source:** `{src.path}` ({src.kind}), {src.time.size} "
+        f"samples at {src.sample_time:g} s; metrics after its first {result.skip:g} s, lag within "
+        f"±{result.max_lag:g} s",
+        "",
+    ]
     if result.path is not None:
         lines += [f"**results:** `{result.path}`", ""]
     start = origin(result)
     if start:
         lines += [f"**time axis:** seconds since the first stamp, t = {start:.17g} s", ""]
     lines += [f"- note: {note}" for note in result.notes] + [""]
-    lines += ["| estimator | rms_error [m/s] | max_error [m/s] | lag [s] | not finite from [s] |",
-              "|---|---:|---:|---:|---:|"]
+    lines += [
+        "| estimator | rms_error [m/s] | max_error [m/s] | lag [s] | not finite from [s] |",
+        "|---|---:|---:|---:|---:|",
+    ]
     for e in result.estimates:
         m = e.metrics
-        lines.append(f"| {e.variant.label} | {m['rms_error']:.4g} | {m['max_error']:.4g} | "
-                     f"{m['lag']:.4g} | {'' if e.not_finite_from is None else f'{e.not_finite_from:g}'} |")
+        lines.append(
+            f"| {e.variant.label} | {m['rms_error']:.4g} | {m['max_error']:.4g} | "
+            f"{m['lag']:.4g} | {'' if e.not_finite_from is None else f'{e.not_finite_from:g}'} |"
+        )
     if src.text:
         lines += ["", "## source", "", "```yaml", src.text.rstrip(), "```"]
     return "\n".join(lines)
@@ -77,10 +88,15 @@ def estimation_blueprint(result):
     rrb = rr.blueprint
     src = result.source
     shift = origin(result)
-    axis = time_axis(float(src.time[-1]) - shift, float(src.time[0]) - shift) if src.time.size else None
+    axis = (
+        time_axis(float(src.time[-1]) - shift, float(src.time[0]) - shift)
+        if src.time.size
+        else None
+    )
     record = f"{ESTIMATE}/input"
-    variants = [(i, e, path)
-                for i, (e, path) in enumerate(zip(result.estimates, _estimate_paths(result)))]
+    variants = [
+        (i, e, path) for i, (e, path) in enumerate(zip(result.estimates, _estimate_paths(result)))
+    ]
 
     def line(name, colour):
         return rr.SeriesLines(names=name, colors=[colour])
@@ -88,44 +104,100 @@ def estimation_blueprint(result):
     def colour(i):
         return colour_of(i)
 
-    truth = [(record, "velocity", 1, line("v", ROLE["reference"]))] if src.velocity is not None else []
-    velocity = series_view("velocity: v, v_hat", axis, truth + [
-        (path, "v_hat", 1, line(f"{e.variant.label} v_hat", colour(i))) for i, e, path in variants])
-    error = series_view("error: v_hat - v", axis, [
-        (path, "error", 1, line(f"{e.variant.label} error", colour(i))) for i, e, path in variants]) \
-        if src.velocity is not None else None
-    position = series_view("measured position: y_m", axis,
-                            [(record, "position", 1, line("y_m", ROLE["measured"]))])
+    truth = (
+        [(record, "velocity", 1, line("v", ROLE["reference"]))] if src.velocity is not None else []
+    )
+    velocity = series_view(
+        "velocity: v, v_hat",
+        axis,
+        truth
+        + [
+            (path, "v_hat", 1, line(f"{e.variant.label} v_hat", colour(i)))
+            for i, e, path in variants
+        ],
+    )
+    error = (
+        series_view(
+            "error: v_hat - v",
+            axis,
+            [
+                (path, "error", 1, line(f"{e.variant.label} error", colour(i)))
+                for i, e, path in variants
+            ],
+        )
+        if src.velocity is not None
+        else None
+    )
+    position = series_view(
+        "measured position: y_m", axis, [(record, "position", 1, line("y_m", ROLE["measured"]))]
+    )
+
     def width(values):
         return 1 if values.ndim == 1 else values.shape[1]
 
     names = list(dict.fromkeys(n for e in result.estimates for n in e.internals))
-    internals = [series_view(f"estimator: {SERIES.get('estimator/' + n, (n,))[0]}", axis, [
-        (path, n, width(e.internals[n]),
-         style(f"estimator/{n}", width(e.internals[n]), e.variant.label, i, len(variants)))
-        for i, e, path in variants if n in e.internals]) for n in names]
+    internals = [
+        series_view(
+            f"estimator: {SERIES.get('estimator/' + n, (n,))[0]}",
+            axis,
+            [
+                (
+                    path,
+                    n,
+                    width(e.internals[n]),
+                    style(
+                        f"estimator/{n}", width(e.internals[n]), e.variant.label, i, len(variants)
+                    ),
+                )
+                for i, e, path in variants
+                if n in e.internals
+            ],
+        )
+        for n in names
+    ]
     left = [v for v in (velocity, error, position) if v is not None]
     text = rrb.TextDocumentView(origin=f"{ESTIMATE}/summary", name=src.name)
-    right = rrb.Vertical(text, rrb.Tabs(*internals, name="estimator internals"), row_shares=[2, 3]) \
-        if internals else text
+    right = (
+        rrb.Vertical(text, rrb.Tabs(*internals, name="estimator internals"), row_shares=[2, 3])
+        if internals
+        else text
+    )
     return rrb.Blueprint(
         rrb.Horizontal(rrb.Vertical(*left, name="estimates"), right, column_shares=[3, 2]),
-        rrb.TimePanel(timeline="time"), rrb.BlueprintPanel(state="collapsed"),
-        rrb.SelectionPanel(state="collapsed"))
+        rrb.TimePanel(timeline="time"),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+    )
 
 
 def log_estimation(rec, result) -> None:
     """An `Estimation` into `rec`: its record, every variant's estimate and internals, the text."""
     rr = rerun()
-    rec.log(f"{ESTIMATE}/summary", rr.TextDocument(estimation_markdown(result),
-                                                   media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.log(
+        f"{ESTIMATE}/summary",
+        rr.TextDocument(estimation_markdown(result), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
     for path, signals in estimation_signals(result).items():
         log_signals(rec, path, signals, 0, result.source.time.size)
 
 
-def show_estimation(result, *, spawn: bool = False, connect: str | None = None, rrd=None,
-                    force: bool = False, notify=None) -> None:
+def show_estimation(
+    result,
+    *,
+    spawn: bool = False,
+    connect: str | None = None,
+    rrd=None,
+    force: bool = False,
+    notify=None,
+) -> None:
     """An `Estimation` (of `frictionlab.estimate.estimate`) in a viewer and/or an .rrd."""
-    stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
-                    blueprint=estimation_blueprint(result))
+    stream = Stream(
+        spawn=spawn,
+        connect=connect,
+        rrd=rrd,
+        force=force,
+        notify=notify,
+        blueprint=estimation_blueprint(result),
+    )
     stream.run(log_estimation, result)

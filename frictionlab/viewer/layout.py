@@ -48,8 +48,12 @@ def _in_struct(name: str, width: int) -> bool:
 def _time_column(t: np.ndarray):
     rr = rerun()
     if t.size and not np.max(np.abs(t)) < MAX_SECONDS:
-        raise ValueError(f"times up to {np.max(np.abs(t)):g} s do not fit rerun's int64 nanoseconds")
-    return rr.TimeColumn("time", duration=np.round(t * 1e9).astype(np.int64).astype("timedelta64[ns]"))
+        raise ValueError(
+            f"times up to {np.max(np.abs(t)):g} s do not fit rerun's int64 nanoseconds"
+        )
+    return rr.TimeColumn(
+        "time", duration=np.round(t * 1e9).astype(np.int64).astype("timedelta64[ns]")
+    )
 
 
 def _struct(signals: dict[str, np.ndarray], names: list[str], lo: int, hi: int):
@@ -67,8 +71,12 @@ def _struct(signals: dict[str, np.ndarray], names: list[str], lo: int, hi: int):
     def build(node):
         # a contiguous float64 column (the kernel's record is column-major) is not copied
         return pa.StructArray.from_arrays(
-            [build(sub) if isinstance(sub, dict) else pa.array(signals[sub][lo:hi])
-             for sub in node.values()], names=list(node))
+            [
+                build(sub) if isinstance(sub, dict) else pa.array(signals[sub][lo:hi])
+                for sub in node.values()
+            ],
+            names=list(node),
+        )
 
     return build(tree)
 
@@ -79,20 +87,31 @@ def _column(component: str, values, rows: int, width: int):
     from rerun.any_value import AnyBatchValue
 
     descriptor = rr.ComponentDescriptor(component)
-    return rr.ComponentColumn(descriptor, AnyBatchValue(descriptor, values),
-                              offsets=np.arange(0, rows * width + 1, width, dtype=np.int32))
+    return rr.ComponentColumn(
+        descriptor,
+        AnyBatchValue(descriptor, values),
+        offsets=np.arange(0, rows * width + 1, width, dtype=np.int32),
+    )
 
 
 def log_signals(rec, path: str, signals: dict[str, np.ndarray], first: int, stop: int) -> None:
     """Rows [first, stop) of `signals` ("time" [s] and the rest) on the entity `path`, where
     `source` puts them; one send_columns call per CHUNK_ROWS rows."""
-    widths = {name: 1 if v.ndim == 1 else v.shape[1] for name, v in signals.items() if name != "time"}
+    widths = {
+        name: 1 if v.ndim == 1 else v.shape[1] for name, v in signals.items() if name != "time"
+    }
     fields = [name for name, width in widths.items() if _in_struct(name, width)]
     own = [name for name, width in widths.items() if not _in_struct(name, width)]
     for lo in range(first, stop, CHUNK_ROWS):
         hi = min(lo + CHUNK_ROWS, stop)
         columns = [_column(SIGNALS, _struct(signals, fields, lo, hi), hi - lo, 1)] if fields else []
-        columns += [_column(source(name, widths[name])[0],
-                            np.ascontiguousarray(signals[name][lo:hi]).reshape(-1),
-                            hi - lo, widths[name]) for name in own]
+        columns += [
+            _column(
+                source(name, widths[name])[0],
+                np.ascontiguousarray(signals[name][lo:hi]).reshape(-1),
+                hi - lo,
+                widths[name],
+            )
+            for name in own
+        ]
         rec.send_columns(path, indexes=[_time_column(signals["time"][lo:hi])], columns=columns)

@@ -16,11 +16,17 @@ from frictionlab.viewer.views import series_view, time_axis
 
 LIVE_CHUNK_SECONDS = 5.0  # simulated time per chunk streamed to a viewer [s]
 # the paper's figures (left column), then the side panels
-FIGURES = [("position: y, y_d", ["position", "position_ref"]),
-           ("velocity: v, v_hat", ["velocity", "velocity_estimate", "velocity_ref"]),
-           ("control: u", ["control"]), ("friction: F, F_hat", ["friction", "friction_estimate"])]
-SIDE = [("adaptive weights: k_hat", ["weights"]), ("bristle: z, z_hat", ["bristle", "bristle_estimate"]),
-        ("measured position: y_m", ["position_measured"])]
+FIGURES = [
+    ("position: y, y_d", ["position", "position_ref"]),
+    ("velocity: v, v_hat", ["velocity", "velocity_estimate", "velocity_ref"]),
+    ("control: u", ["control"]),
+    ("friction: F, F_hat", ["friction", "friction_estimate"]),
+]
+SIDE = [
+    ("adaptive weights: k_hat", ["weights"]),
+    ("bristle: z, z_hat", ["bristle", "bristle_estimate"]),
+    ("measured position: y_m", ["position_measured"]),
+]
 
 
 def entity(slug: str) -> str:
@@ -52,9 +58,16 @@ def markdown(run, label: str) -> str:
     from frictionlab.metrics import UNITS
 
     data = _scenario_dict(run)
-    lines = [f"# {label}", "", str(data.get("description", "")), "",
-             f"**status:** {run.status}" + (f" at t = {run.diverged_at:g} s" if run.diverged else "")
-             + (f" ({run.samples} samples)" if run.samples else ""), ""]
+    lines = [
+        f"# {label}",
+        "",
+        str(data.get("description", "")),
+        "",
+        f"**status:** {run.status}"
+        + (f" at t = {run.diverged_at:g} s" if run.diverged else "")
+        + (f" ({run.samples} samples)" if run.samples else ""),
+        "",
+    ]
     if run.path is not None:
         lines += [f"**results:** `{run.path}`", ""]
     if run.metrics:
@@ -76,15 +89,23 @@ def signals_of(run) -> dict[str, int]:
 
 def log_text(rec, run, label: str, slug: str) -> None:
     rr = rerun()
-    rec.log(f"/scenario/{slug}", rr.TextDocument(markdown(run, label), media_type=rr.MediaType.MARKDOWN),
-            static=True)
+    rec.log(
+        f"/scenario/{slug}",
+        rr.TextDocument(markdown(run, label), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
 
 
 def log_rows(rec, run, slug: str, first: int = 0, stop: int | None = None) -> None:
     """Rows [first, stop) of every signal of `run` on its entity."""
     widths = signals_of(run)
-    log_signals(rec, entity(slug), {name: run.signals[name] for name in ["time", *widths]}, first,
-                run.rows if stop is None else stop)
+    log_signals(
+        rec,
+        entity(slug),
+        {name: run.signals[name] for name in ["time", *widths]},
+        first,
+        run.rows if stop is None else stop,
+    )
 
 
 def _names(runs, titles):
@@ -120,28 +141,44 @@ def blueprint(runs: list[tuple[str, str, dict[str, int]]], horizon: float | None
         signals.update(widths)
 
     def view(title, names):
-        return series_view(title, axis, [
-            (entity(slug), n, widths[n], style(n, widths[n], label, index, len(runs)))
-            for index, (label, slug, widths) in enumerate(runs) for n in names if n in widths])
+        return series_view(
+            title,
+            axis,
+            [
+                (entity(slug), n, widths[n], style(n, widths[n], label, index, len(runs)))
+                for index, (label, slug, widths) in enumerate(runs)
+                for n in names
+                if n in widths
+            ],
+        )
 
     used = {n for _, names in FIGURES + SIDE for n in names}
     order = {n: i for i, n in enumerate(SERIES)}
-    internals = [view(f"estimator: {SERIES.get(n, (n[10:],))[0]}", [n])
-                 for n in sorted(signals, key=lambda n: (order.get(n, len(order)), n))
-                 if n.startswith("estimator/")]
+    internals = [
+        view(f"estimator: {SERIES.get(n, (n[10:],))[0]}", [n])
+        for n in sorted(signals, key=lambda n: (order.get(n, len(order)), n))
+        if n.startswith("estimator/")
+    ]
     others = [view(n, [n]) for n in signals if n not in used and not n.startswith("estimator/")]
     left = [v for v in (view(t, names) for t, names in FIGURES) if v is not None]
     side = [v for v in (view(t, names) for t, names in SIDE) if v is not None] + others
-    texts = [rrb.TextDocumentView(origin=f"/scenario/{slug}", name=label) for label, slug, _ in runs]
+    texts = [
+        rrb.TextDocumentView(origin=f"/scenario/{slug}", name=label) for label, slug, _ in runs
+    ]
     right = [rrb.Tabs(*side)] if side else []
     if internals:
         right.append(rrb.Vertical(*internals, name="estimator internals"))
     right.append(rrb.Tabs(*texts, name="scenario"))
     return rrb.Blueprint(
-        rrb.Horizontal(rrb.Vertical(*left, name="the paper's figures"), rrb.Vertical(*right),
-                       column_shares=[3, 2]),
-        rrb.TimePanel(timeline="time"), rrb.BlueprintPanel(state="collapsed"),
-        rrb.SelectionPanel(state="collapsed"))
+        rrb.Horizontal(
+            rrb.Vertical(*left, name="the paper's figures"),
+            rrb.Vertical(*right),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline="time"),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+    )
 
 
 def scenario_signals(scenario) -> dict[str, int]:
@@ -154,18 +191,34 @@ def scenario_signals(scenario) -> dict[str, int]:
     return {k: w for k, w in out.items() if w > 0}
 
 
-def show_runs(runs, *, spawn: bool = False, connect: str | None = None, rrd=None, force: bool = False,
-              notify=None, titles: list[str] | None = None) -> list[tuple[str, str]]:
+def show_runs(
+    runs,
+    *,
+    spawn: bool = False,
+    connect: str | None = None,
+    rrd=None,
+    force: bool = False,
+    notify=None,
+    titles: list[str] | None = None,
+) -> list[tuple[str, str]]:
     """Open `runs` overlaid in a viewer (spawned or at `connect`) and/or write them to `rrd`.
 
     The runs' (label, slug) are returned; `titles` as for `log_runs`.
     """
     names = _names(runs, titles)
     horizon = max((_horizon(r) for r in runs), default=None)
-    layout = blueprint([(label, slug, signals_of(run)) for run, (label, slug) in zip(runs, names)],
-                       horizon)
-    stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
-                    blueprint=layout, runs=len(runs))
+    layout = blueprint(
+        [(label, slug, signals_of(run)) for run, (label, slug) in zip(runs, names)], horizon
+    )
+    stream = Stream(
+        spawn=spawn,
+        connect=connect,
+        rrd=rrd,
+        force=force,
+        notify=notify,
+        blueprint=layout,
+        runs=len(runs),
+    )
     stream.run(lambda rec: log_runs(runs, rec, [label for label, _ in names]))
     return names
 
@@ -180,13 +233,30 @@ class Live:
     before writing the results file, so that the two overlap.
     """
 
-    def __init__(self, scenario, *, spawn: bool = False, connect: str | None = None, rrd=None,
-                 force: bool = False, notify=None, keep=()):
+    def __init__(
+        self,
+        scenario,
+        *,
+        spawn: bool = False,
+        connect: str | None = None,
+        rrd=None,
+        force: bool = False,
+        notify=None,
+        keep=(),
+    ):
         """`keep`: files the recording must not be (the run's results file); see `check`."""
         ((self.label, self.slug),) = labels([scenario])
-        self.stream = Stream(spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify,
-                             blueprint=blueprint([(self.label, self.slug, scenario_signals(scenario))],
-                                                 scenario.simulation.duration), keep=keep)
+        self.stream = Stream(
+            spawn=spawn,
+            connect=connect,
+            rrd=rrd,
+            force=force,
+            notify=notify,
+            blueprint=blueprint(
+                [(self.label, self.slug, scenario_signals(scenario))], scenario.simulation.duration
+            ),
+            keep=keep,
+        )
         self.sent = None  # rows sent so far (None: not even the text)
         viewer = self.stream.viewer is not None
         self.on_chunk = self if viewer else None

@@ -17,8 +17,10 @@ from frictionlab.viewer._sdk import rerun
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
 SPAWN_PORT = 9876
 VIEWER_FLUSH_SECONDS = 0.5  # wall time between waits for the viewer (which is how its loss shows)
-NO_DISPLAY = ("no display to open a Rerun viewer on (DISPLAY and WAYLAND_DISPLAY are unset); "
-              "save a recording with --rrd FILE and open it where there is one: rerun FILE")
+NO_DISPLAY = (
+    "no display to open a Rerun viewer on (DISPLAY and WAYLAND_DISPLAY are unset); "
+    "save a recording with --rrd FILE and open it where there is one: rerun FILE"
+)
 
 
 def _display_reachable() -> bool:
@@ -26,8 +28,11 @@ def _display_reachable() -> bool:
     exists. A remote X display (host:N) is taken on trust."""
     wayland = os.environ.get("WAYLAND_DISPLAY")
     if wayland:
-        socket_path = Path(wayland) if wayland.startswith("/") else \
-            Path(os.environ.get("XDG_RUNTIME_DIR", "/run/user/%d" % os.getuid())) / wayland
+        socket_path = (
+            Path(wayland)
+            if wayland.startswith("/")
+            else Path(os.environ.get("XDG_RUNTIME_DIR", f"/run/user/{os.getuid()}")) / wayland
+        )
         if socket_path.exists():
             return True
     display = os.environ.get("DISPLAY", "")
@@ -43,32 +48,45 @@ def _display_reachable() -> bool:
 def check_viewer(spawn: bool = False, connect: str | None = None) -> str | None:
     """Fail (UserError) before any work if the viewer asked for cannot be reached; the gRPC URL."""
     if spawn and connect:
-        raise UserError("--rerun spawns a viewer, --rerun-connect uses a running one: pass one of them")
+        raise UserError(
+            "--rerun spawns a viewer, --rerun-connect uses a running one: pass one of them"
+        )
     if spawn:
         if sys.platform.startswith("linux") and not _display_reachable():
             display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-            raise UserError(NO_DISPLAY if not display else NO_DISPLAY.replace(
-                "(DISPLAY and WAYLAND_DISPLAY are unset)", f"(no display server at {display})"))
+            raise UserError(
+                NO_DISPLAY
+                if not display
+                else NO_DISPLAY.replace(
+                    "(DISPLAY and WAYLAND_DISPLAY are unset)", f"(no display server at {display})"
+                )
+            )
         return f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"
     if connect is None:
         return None
     if not connect.strip():
         raise UserError(f"--rerun-connect: give a viewer's URL, e.g. {DEFAULT_URL}")
     # like `rerun --connect`: a URL, HOST:PORT or a port of this machine
-    url = connect if "://" in connect else \
-        f"rerun+http://{connect if ':' in connect else '127.0.0.1:' + connect}/proxy"
+    url = (
+        connect
+        if "://" in connect
+        else f"rerun+http://{connect if ':' in connect else '127.0.0.1:' + connect}/proxy"
+    )
     try:
         parts = urlsplit(url)
         host = parts.hostname or "127.0.0.1"
         port = parts.port or (443 if parts.scheme.endswith("s") else SPAWN_PORT)
     except ValueError as err:
-        raise UserError(f"--rerun-connect {connect}: not a viewer URL ({err}); "
-                        f"e.g. {DEFAULT_URL}") from None
+        raise UserError(
+            f"--rerun-connect {connect}: not a viewer URL ({err}); e.g. {DEFAULT_URL}"
+        ) from None
     try:
         socket.create_connection((host, port), timeout=2).close()
     except OSError as err:
-        raise UserError(f"no Rerun viewer at {url} ({err.strerror or err}); start one with `rerun`, "
-                        f"or use --rerun or --rrd FILE") from None
+        raise UserError(
+            f"no Rerun viewer at {url} ({err.strerror or err}); start one with `rerun`, "
+            f"or use --rerun or --rrd FILE"
+        ) from None
     return url
 
 
@@ -80,8 +98,11 @@ def _viewer_executable() -> str | None:
     if spec is None or spec.origin is None:
         return None
     folder = Path(spec.origin).parent
-    for path in (folder / "Rerun.app" / "Contents" / "MacOS" / "Rerun", folder / "rerun",
-                 folder / "rerun.exe"):
+    for path in (
+        folder / "Rerun.app" / "Contents" / "MacOS" / "Rerun",
+        folder / "rerun",
+        folder / "rerun.exe",
+    ):
         if path.is_file():
             return str(path)
     return None
@@ -93,21 +114,31 @@ def _viewer_executable() -> str | None:
 MAX_RUNS = 24
 
 
-def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool = False,
-          keep=(), runs: int = 1) -> str | None:
+def check(
+    spawn: bool = False,
+    connect: str | None = None,
+    rrd=None,
+    force: bool = False,
+    keep=(),
+    runs: int = 1,
+) -> str | None:
     """`check_viewer`, and that `rrd` can be written without touching the files in `keep` (the
     results file of the run, the files being viewed), and that `runs` can be overlaid: call it
     before any work."""
     if runs > MAX_RUNS:
-        raise UserError(f"{runs} runs in one recording: the Rerun viewer does not open more than "
-                        f"about 30 overlaid; show at most {MAX_RUNS} (fewer variants or seeds, or "
-                        "`frictionlab view` of some of the results files)")
+        raise UserError(
+            f"{runs} runs in one recording: the Rerun viewer does not open more than "
+            f"about 30 overlaid; show at most {MAX_RUNS} (fewer variants or seeds, or "
+            "`frictionlab view` of some of the results files)"
+        )
     url = check_viewer(spawn, connect)
     if url is None and rrd is None:
         raise UserError("nowhere to send the runs: pass --rerun, --rerun-connect URL or --rrd FILE")
     if not rerun().RecordingStream("frictionlab").is_enabled():
-        raise UserError("Rerun logging is off (RERUN=off in the environment); unset RERUN to "
-                        "use --rerun, --rerun-connect or --rrd")
+        raise UserError(
+            "Rerun logging is off (RERUN=off in the environment); unset RERUN to "
+            "use --rerun, --rerun-connect or --rrd"
+        )
     if rrd is not None:
         from frictionlab.results import check_name_lengths
 
@@ -116,10 +147,13 @@ def check(spawn: bool = False, connect: str | None = None, rrd=None, force: bool
         if rrd.is_dir():
             raise UserError(f"{rrd}: is a folder; --rrd takes a file name, e.g. {rrd / 'run.rrd'}")
         if rrd.suffix != ".rrd":  # which also keeps it off every results file (.h5)
-            raise UserError(f"{rrd}: a Rerun recording is named *.rrd, e.g. "
-                            f"{rrd.with_suffix('.rrd')}")
+            raise UserError(
+                f"{rrd}: a Rerun recording is named *.rrd, e.g. {rrd.with_suffix('.rrd')}"
+            )
         if any(rrd.resolve() == Path(other).resolve() for other in keep):
-            raise UserError(f"{rrd}: is also a file this command reads or writes; choose another name")
+            raise UserError(
+                f"{rrd}: is also a file this command reads or writes; choose another name"
+            )
         if rrd.exists() and not force:
             raise UserError(f"{rrd}: exists; pass --force to overwrite it")
         if not rrd.parent.is_dir():
@@ -134,8 +168,18 @@ class Stream:
     holding up the file. The .rrd is written to `results.part_path(rrd)` and renamed on `close`.
     """
 
-    def __init__(self, *, spawn: bool = False, connect: str | None = None, rrd: str | Path | None = None,
-                 force: bool = False, blueprint=None, notify=None, runs: int = 1, keep=()):
+    def __init__(
+        self,
+        *,
+        spawn: bool = False,
+        connect: str | None = None,
+        rrd: str | Path | None = None,
+        force: bool = False,
+        blueprint=None,
+        notify=None,
+        runs: int = 1,
+        keep=(),
+    ):
         url = check(spawn, connect, rrd, force, keep=keep, runs=runs)
         self.rrd = Path(rrd) if rrd is not None else None
         self.notify, self.flushed = notify, time.perf_counter()
@@ -146,11 +190,17 @@ class Stream:
             self.viewer = rr.RecordingStream("frictionlab", recording_id=rid)
             if spawn:
                 try:
-                    rr.spawn(port=SPAWN_PORT, connect=False, executable_path=_viewer_executable(),
-                             recording=self.viewer)
+                    rr.spawn(
+                        port=SPAWN_PORT,
+                        connect=False,
+                        executable_path=_viewer_executable(),
+                        recording=self.viewer,
+                    )
                 except Exception as err:  # the viewer failed to start: nothing sent yet
-                    raise UserError(f"could not start the Rerun viewer ({str(err).splitlines()[0]}); "
-                                    "use --rrd FILE") from None
+                    raise UserError(
+                        f"could not start the Rerun viewer ({str(err).splitlines()[0]}); "
+                        "use --rrd FILE"
+                    ) from None
             self.viewer.connect_grpc(url)
             if blueprint is not None:  # active now, also in a viewer that shows an older layout
                 self.viewer.send_blueprint(blueprint, make_active=True, make_default=True)
@@ -167,7 +217,9 @@ class Stream:
         if self.viewer is not None:
             try:
                 action(self.viewer, *args)
-                if time.perf_counter() - self.flushed > VIEWER_FLUSH_SECONDS:  # errors show on flush
+                if (
+                    time.perf_counter() - self.flushed > VIEWER_FLUSH_SECONDS
+                ):  # errors show on flush
                     self.viewer.flush(timeout_sec=10)
                     self.flushed = time.perf_counter()
             except Exception as err:
@@ -196,13 +248,13 @@ class Stream:
     def _lost_viewer(self, err: Exception) -> None:
         if self.notify is not None:
             keep = f"; still writing {self.rrd}" if self.file is not None else ""
-            self.notify(f"rerun: the viewer stopped receiving ({str(err).splitlines()[0]}); "
-                        f"carrying on without it{keep}")
+            self.notify(
+                f"rerun: the viewer stopped receiving ({str(err).splitlines()[0]}); "
+                f"carrying on without it{keep}"
+            )
         viewer, self.viewer = self.viewer, None
-        try:
+        with contextlib.suppress(Exception):  # it is gone already
             viewer.disconnect()
-        except Exception:
-            pass
 
     def close(self) -> None:
         """Flush what is left, end the streams, and put the .rrd under its name (or raise why not);
@@ -229,18 +281,17 @@ class Stream:
                 os.replace(self.part, self.rrd)
             except Exception as err:
                 self.part.unlink(missing_ok=True)
-                raise UserError(f"{self.rrd}: could not write the recording "
-                                f"({err.__class__.__name__}: {err})") from None
+                raise UserError(
+                    f"{self.rrd}: could not write the recording ({err.__class__.__name__}: {err})"
+                ) from None
 
     def abort(self) -> None:
         """End the streams after a failure (or Ctrl-C): nothing is left under the .rrd's name,
         nor its temporary file."""
         for rec in (self.viewer, self.file):
             if rec is not None:
-                try:
+                with contextlib.suppress(Exception):  # ending after a failure: nothing to add
                     rec.disconnect()
-                except Exception:
-                    pass
         self.viewer = self.file = None
         if self.rrd is not None:
             self.part.unlink(missing_ok=True)

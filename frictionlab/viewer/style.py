@@ -8,18 +8,40 @@ from frictionlab.viewer._sdk import rerun
 
 # symbol and role of each signal (the role picks the colour)
 SERIES = {
-    "position": ("y", "truth"), "position_ref": ("y_d", "reference"),
-    "position_measured": ("y_m", "measured"), "velocity": ("v", "truth"),
-    "velocity_estimate": ("v_hat", "estimate"), "velocity_ref": ("y_d'", "reference"),
-    "control": ("u", "truth"), "friction": ("F", "truth"), "friction_estimate": ("F_hat", "estimate"),
-    "bristle": ("z", "truth"), "bristle_estimate": ("z_hat", "estimate"), "weights": ("k_hat", "truth"),
-    "estimator/theta": ("theta_T", "truth"), "estimator/epsilon": ("epsilon_T", "truth"),
+    "position": ("y", "truth"),
+    "position_ref": ("y_d", "reference"),
+    "position_measured": ("y_m", "measured"),
+    "velocity": ("v", "truth"),
+    "velocity_estimate": ("v_hat", "estimate"),
+    "velocity_ref": ("y_d'", "reference"),
+    "control": ("u", "truth"),
+    "friction": ("F", "truth"),
+    "friction_estimate": ("F_hat", "estimate"),
+    "bristle": ("z", "truth"),
+    "bristle_estimate": ("z_hat", "estimate"),
+    "weights": ("k_hat", "truth"),
+    "estimator/theta": ("theta_T", "truth"),
+    "estimator/epsilon": ("epsilon_T", "truth"),
     "estimator/filter_error": ("e_T", "truth"),
 }  # ASCII: the viewer's font clips accents over capitals (F̂)
-ROLE = {"truth": (31, 119, 180), "estimate": (255, 127, 14), "reference": (150, 150, 150),
-        "measured": (31, 119, 180)}
-PALETTE = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189), (255, 127, 14),
-           (140, 86, 75), (227, 119, 194), (23, 190, 207), (188, 189, 34), (127, 127, 127)]
+ROLE = {
+    "truth": (31, 119, 180),
+    "estimate": (255, 127, 14),
+    "reference": (150, 150, 150),
+    "measured": (31, 119, 180),
+}
+PALETTE = [
+    (31, 119, 180),
+    (214, 39, 40),
+    (44, 160, 44),
+    (148, 103, 189),
+    (255, 127, 14),
+    (140, 86, 75),
+    (227, 119, 194),
+    (23, 190, 207),
+    (188, 189, 34),
+    (127, 127, 127),
+]
 
 
 def labels(scenarios) -> list[tuple[str, str]]:
@@ -61,11 +83,11 @@ def colour(index: int) -> tuple[int, int, int]:
     import colorsys
 
     r, g, b = colorsys.hsv_to_rgb((index * 0.6180339887) % 1.0, 0.65, 0.9)
-    return int(round(255 * r)), int(round(255 * g)), int(round(255 * b))
+    return round(255 * r), round(255 * g), round(255 * b)
 
 
 def _lighter(rgb, amount: float):
-    return tuple(int(round(c + (255 - c) * amount)) for c in rgb)
+    return tuple(round(c + (255 - c) * amount) for c in rgb)
 
 
 def style(name: str, width: int, label: str, index: int, count: int):
@@ -73,10 +95,13 @@ def style(name: str, width: int, label: str, index: int, count: int):
     rr = rerun()
     symbol, role = SERIES.get(name, (name.rsplit("/", 1)[-1], "truth"))
     if width > 1:
-        colours = [_lighter(PALETTE[j % len(PALETTE)], 0.5 * index / max(count - 1, 1))
-                   for j in range(width)]
-        return rr.SeriesLines(names=[f"{label} {symbol}{j + 1}" for j in range(width)],
-                              colors=colours)
+        colours = [
+            _lighter(PALETTE[j % len(PALETTE)], 0.5 * index / max(count - 1, 1))
+            for j in range(width)
+        ]
+        return rr.SeriesLines(
+            names=[f"{label} {symbol}{j + 1}" for j in range(width)], colors=colours
+        )
     if count == 1 or role == "reference":
         rgb = ROLE[role]
     else:
