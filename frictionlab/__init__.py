@@ -16,7 +16,8 @@ from frictionlab.cache import configure_numba
 configure_numba()  # before any compiled block is imported (see frictionlab.cache)
 
 from frictionlab.config import load_scenario  # noqa: E402
-from frictionlab.results import Run, load_run, save_run  # noqa: E402
+from frictionlab.results import load_run, save_run  # noqa: E402
+from frictionlab.run import Run  # noqa: E402
 from frictionlab.scenario import Scenario  # noqa: E402
 from frictionlab.simulate import simulate  # noqa: E402
 

@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.errors import UserError
-from frictionlab.results import json_number as _clean
-from frictionlab.results import stamped_path
+from frictionlab.files import stamped_path
+from frictionlab.formatting import json_number as _clean
 from frictionlab.scenario import Scenario
 from frictionlab.variants import Variant, parse_variants, with_variant
 
@@ -230,7 +230,7 @@ def compare(
     returned `Comparison` lists every run in variant order with its results file's path.
     """
     from frictionlab.config import scenario_text
-    from frictionlab.results import check_writable
+    from frictionlab.files import check_writable
 
     if workers is not None and workers < 1:
         raise UserError(f"--workers must be >= 1 (got {workers})")

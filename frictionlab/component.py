@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from pydantic import BaseModel, ConfigDict, model_validator
 
+from frictionlab.record import Signal
+
 if TYPE_CHECKING:
     from frictionlab.scenario import Scenario
 
@@ -61,13 +63,6 @@ class Component(Section):
     def parameters(self, scenario: Scenario) -> np.ndarray:
         """The float64 parameter vector the compiled functions read."""
         return np.zeros(1)
-
-
-class Signal:
-    """A recorded channel: name, units, description, width (columns per sample)."""
-
-    def __init__(self, name: str, units: str, description: str, width: int = 1):
-        self.name, self.units, self.description, self.width = name, units, description, width
 
 
 class Reference(Component):

@@ -7,7 +7,19 @@ import math
 
 import numpy as np
 
-from frictionlab import kernel
+# What the kernel sums over every simulated sample (its locals of the same names, kept in an
+# array between calls), in the array's order.
+ACCUMULATORS = (
+    "sum_e2",  # Σ e²
+    "max_abs_e",  # max |e|
+    "sum_e2_steady",  # Σ e² over t_k ≥ steady_after
+    "n_steady",  # samples with t_k ≥ steady_after
+    "sum_dv2",  # Σ (v̂ − v)²
+    "sum_df2",  # Σ (F̂ − F)²
+    "sum_u2",  # Σ u²
+    "sum_abs_du",  # Σ_{k≥1} |u_k − u_{k−1}|
+    "u_prev",  # u_{k−1}
+)
 
 UNITS = {
     "rms_error": "m",
@@ -23,7 +35,7 @@ UNITS = {
 
 def from_accumulators(acc: np.ndarray, n: int, ts: float, x: np.ndarray) -> dict[str, float]:
     """simulation.md's metrics from the kernel's accumulators over the n simulated samples."""
-    a = dict(zip(kernel.ACCUMULATORS, acc))
+    a = dict(zip(ACCUMULATORS, acc))
     return {
         "rms_error": math.sqrt(a["sum_e2"] / n),
         "max_error": float(a["max_abs_e"]),

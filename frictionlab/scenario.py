@@ -1,4 +1,4 @@
-"""The scenario: every input of a run, as pydantic models (shared/spec/scenario.md).
+"""The scenario: every input of a run, as pydantic models (docs/scenario.md).
 
 Unknown keys are errors; every number has its unit and bounds. The `reference`, `controller` and
 `estimator` sections are chosen by `kind` from their registries, so a newly registered block is a
@@ -7,14 +7,14 @@ valid section with no edit here.
 
 from __future__ import annotations
 
-import re
 from typing import Annotated, Any
 
 from pydantic import Field, PlainValidator, field_validator, model_validator
 
-from frictionlab import controllers, estimators, integrators, references  # noqa: F401  (registries)
+from frictionlab import controllers, estimators, integrators, record, references  # noqa: F401  (registries)
 from frictionlab.component import Component, Section
 from frictionlab.errors import UserError
+from frictionlab.record import Layout
 from frictionlab.registry import CONTROLLERS, ESTIMATORS, INTEGRATORS, REFERENCES, Registry
 
 
@@ -168,45 +168,35 @@ class Scenario(Section):
     output: Output = Output()
     metrics: Metrics = Metrics()
 
+    def layout(self) -> Layout:
+        """The columns a run of this scenario records (frictionlab.record)."""
+        return record.layout(self.estimator.internals(), self.controller.signals())
+
     @model_validator(mode="after")
     def _signals_are_named(self):
         """The channels a block records (a plugin's too) are names the results file, the open-loop
-        estimate file and the viewer can all hold: distinct identifiers, one column or more."""
-        from frictionlab.kernel import CORE_COLUMNS
-
-        for section, block, signals, taken in (
-            ("estimator", self.estimator, self.estimator.internals(), {"v_hat", "error", "time"}),
-            ("controller", self.controller, self.controller.signals(), set(CORE_COLUMNS)),
+        estimate file and the viewer can all hold: distinct identifiers, one column or more (a
+        controller's may have none); a second axis is an identifier that no signal has."""
+        for section, block, signals, taken, least in (
+            ("estimator", self.estimator, self.estimator.internals(), record.ESTIMATOR_RESERVED, 1),
+            ("controller", self.controller, self.controller.signals(), record.CORE_NAMES, 0),
         ):
             seen = set(taken)
             for signal in signals:
-                name = signal.name
-                problem = (
-                    "is not a name of letters, digits and _"
-                    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name)
-                    else "is taken"
-                    if name in seen
-                    else "has no column"
-                    if signal.width < (0 if section == "controller" else 1)
-                    else None
-                )
+                problem = record.naming_problem(signal, seen, least)
+                if problem is None and signal.two_dimensional:
+                    problem = record.axis_problem(signal, signals, taken)
                 if problem:
                     raise ValueError(
-                        f"{section}.kind: {block.kind!r} records a signal {name!r} that "
+                        f"{section}.kind: {block.kind!r} records a signal {signal.name!r} that "
                         f"{problem} ({block.module_name()}); fix the block"
                     )
-                seen.add(name)
+                seen.add(signal.name)
         return self
 
     @model_validator(mode="after")
     def _record_fits(self):
-        from frictionlab.kernel import CORE_COLUMNS
-
-        columns = (
-            len(CORE_COLUMNS)
-            + sum(x.width for x in self.estimator.internals())
-            + sum(x.width for x in self.controller.signals())
-        )
+        columns = self.layout().width
         rows = -(-self.simulation.samples // self.output.every)
         if rows * columns * 8 > MAX_RECORD_BYTES:
             every = -(-self.simulation.samples * columns * 8 // MAX_RECORD_BYTES)

@@ -1,4 +1,4 @@
-"""One run of the sampled-data loop (shared/spec/simulation.md): scenario in, `Run` out.
+"""One run of the sampled-data loop (docs/simulation.md): scenario in, `Run` out.
 
 Python prepares plain arrays, the compiled kernel runs the samples (in chunks when a caller wants to
 see progress, e.g. a live viewer), and the metrics are formed from accumulators that saw every
@@ -14,26 +14,11 @@ from collections.abc import Callable
 import numpy as np
 
 from frictionlab import kernel
-from frictionlab.component import Signal
-from frictionlab.metrics import from_accumulators
+from frictionlab.metrics import ACCUMULATORS, from_accumulators
 from frictionlab.plant import parameter_vector
 from frictionlab.registry import INTEGRATORS
-from frictionlab.results import Run
+from frictionlab.run import Run
 from frictionlab.scenario import Scenario
-
-CORE_SIGNALS = (
-    Signal("time", "s", "sample time t_k"),
-    Signal("position", "m", "y, the true position"),
-    Signal("position_measured", "m", "y_m, the measured position (with noise)"),
-    Signal("position_ref", "m", "y_d, the reference position"),
-    Signal("velocity", "m/s", "v, the true velocity"),
-    Signal("velocity_ref", "m/s", "y_d', the reference velocity"),
-    Signal("velocity_estimate", "m/s", "v_hat, the estimator's velocity"),
-    Signal("control", "N", "u, the force held over [t_k, t_k + Ts)"),
-    Signal("friction", "N", "F, the LuGre friction force"),
-    Signal("bristle", "m", "z, the bristle deflection"),
-)
-assert tuple(s.name for s in CORE_SIGNALS) == kernel.CORE_COLUMNS
 
 Notify = Callable[[str], None]
 OnChunk = Callable[[Run, int, int], None]
@@ -82,14 +67,9 @@ def simulate(
     loop = load_kernel(scenario, notify)
     n, ts, every = sim.samples, sim.sample_time, scenario.output.every
 
-    est_signals = tuple(
-        Signal(f"estimator/{s.name}", s.units, s.description, s.width) for s in est.internals()
-    )
-    signals = CORE_SIGNALS + est_signals + tuple(ctl.signals())
-    n_est = sum(s.width for s in est_signals)
-    n_ctl = sum(s.width for s in ctl.signals())
+    layout = scenario.layout()
     # column-major: each signal is contiguous (written to HDF5 and Rerun without a copy)
-    rec = np.full((-(-n // every), len(CORE_SIGNALS) + n_est + n_ctl), np.nan, order="F")
+    rec = np.full((-(-n // every), layout.width), np.nan, order="F")
     init = scenario.plant.initial
     x = np.array([init.position, init.velocity, init.bristle])
     est_s = np.array(est.initial_state(scenario), dtype=np.float64)
@@ -108,14 +88,14 @@ def simulate(
         x,
         est_s,
         ctl_s,
-        np.zeros(n_est),
-        np.zeros(n_ctl),
+        np.zeros(layout.estimator_width),
+        np.zeros(layout.controller_width),
         rec,
-        np.zeros(len(kernel.ACCUMULATORS)),
+        np.zeros(len(ACCUMULATORS)),
     )
 
     step = n if chunk_seconds is None else max(every, round(chunk_seconds / ts) // every * every)
-    run = Run.start(scenario, signals, rec)
+    run = Run.start(scenario, layout, rec)
     loop(0, 0, *args)  # loads the compiled code now, so that wall_time is the loop's alone
     start, done, status = time.perf_counter(), 0, 0
     while done < n and status == 0:
@@ -124,7 +104,7 @@ def simulate(
         run.rows = -(-done // every)
         if on_chunk is not None:
             on_chunk(run, first_row, run.rows)
-    # simulation.md: diverged_at = t_k + Ts for the last sample k = done − 1, t_k = k·Ts
+    # docs/simulation.md step 7: diverged_at = t_k + Ts for the last sample k = done − 1, t_k = k·Ts
     run.finish(
         kernel.STATUS[int(status)],
         done,

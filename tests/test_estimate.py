@@ -10,9 +10,10 @@ from conftest import CONFIGS
 from typer.testing import CliRunner
 
 from frictionlab.errors import UserError
-from frictionlab.estimate import best_lag, estimate, load_source
+from frictionlab.estimate import best_lag, estimate
 from frictionlab.registry import ESTIMATORS
 from frictionlab.signals import Chirp, Sine, SumOfSines, signal_from_text
+from frictionlab.sources import load_source
 
 SINE = """\
 kind: sine

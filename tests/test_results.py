@@ -1,4 +1,4 @@
-"""Results files: the layout of results.md, atomic writes, and re-running from a file."""
+"""Results files: the layout of docs/results.md, atomic writes, and re-running from a file."""
 
 import hashlib
 import math
@@ -51,21 +51,26 @@ def test_layout_follows_results_md(saved):
     run, path = saved
     with h5py.File(path) as f:
         a = f.attrs
-        assert a["format"] == "frictionlab-run" and a["format_version"] == 1
+        assert a["format"] == "frictionlab-run" and a["format_version"] == 2
         assert a["frictionlab_version"] == frictionlab.__version__
         assert a["created"].endswith("+00:00")
         assert a["scenario_sha256"] == hashlib.sha256(a["scenario"].encode()).hexdigest()
         assert a["status"] in ("ok", "diverged") and a["samples"] == run.samples
         assert math.isnan(a["diverged_at"]) == (a["status"] == "ok")
         assert "numba" in a["versions"]
+        assert f["time"] == f["signals/time"]  # one dataset under both names
         n = f["time"].shape[0]
         assert n == 2000 and f["time"].dtype == np.float64
         np.testing.assert_allclose(f["time"][:3], [0.0, 0.01, 0.02])
         for name in SIGNALS:
             ds = f["signals"][name]
             assert ds.shape[0] == n and ds.attrs["units"] and ds.attrs["description"], name
-            assert ds.dims[0][0].name == "/time", name
-        assert f["signals/weights"].shape == (n, 5)
+            assert ds.dims[0][0] == f["time"], name
+        weights = f["signals/weights"]
+        assert weights.shape == (n, 5)
+        basis = weights.dims[1][0]
+        assert basis.name == "/signals/basis" and basis.attrs["units"] == "m/s"
+        np.testing.assert_array_equal(basis[()], [-1.0, -0.5, 0.0, 0.5, 1.0])  # the fuzzy centres
         assert set(f["metrics"].attrs) >= {
             "rms_error",
             "max_error",
@@ -75,6 +80,83 @@ def test_layout_follows_results_md(saved):
             "rms_control",
             "control_variation",
         }
+
+
+def test_xarray_opens_the_signals_with_named_dimensions(saved):
+    """Every dataset has named dimensions: xarray opens the group, and the whole file as a tree."""
+    import xarray as xr
+
+    run, path = saved
+    ds = xr.open_dataset(path, group="signals", engine="h5netcdf")
+    assert ds.sizes == {"time": 2000, "basis": 5}
+    assert ds["weights"].dims == ("time", "basis")
+    np.testing.assert_array_equal(ds["time"], run.signals["time"])
+    np.testing.assert_array_equal(ds["basis"], [-1.0, -0.5, 0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(ds["weights"], run.signals["weights"])
+    assert ds["control"].attrs["units"] == "N"
+    tree = xr.open_datatree(path, engine="h5netcdf")
+    internals = tree["signals/estimator"].to_dataset()
+    assert set(internals.data_vars) == {"theta", "epsilon", "filter_error"}
+    assert internals["theta"].dims == ("time",)
+    np.testing.assert_array_equal(internals["theta"], run.signals["estimator/theta"])
+    assert tree["metrics"].attrs["rms_error"] == run.metrics["rms_error"]
+
+
+def test_a_run_to_xarray_and_to_pandas(saved):
+    run, path = saved
+    back = frictionlab.load_run(path)
+    ds = back.to_xarray()
+    assert ds["weights"].dims == ("time", "basis") and ds["weights"].attrs["units"] == "s/m"
+    np.testing.assert_array_equal(ds["estimator/theta"], run.signals["estimator/theta"])
+    assert ds.attrs["status"] == run.status and ds.attrs["scenario"] == run.scenario_text
+    frame = back.to_pandas()
+    assert frame.index.name == "time" and len(frame) == 2000
+    np.testing.assert_array_equal(frame.index, run.signals["time"])
+    np.testing.assert_array_equal(frame["weights[4]"], run.signals["weights"][:, 4])
+    np.testing.assert_array_equal(frame["velocity_estimate"], run.signals["velocity_estimate"])
+
+
+def write_version_1(run, path):
+    """A results file as format_version 1 wrote it: /time at the root, no axis on `weights`."""
+    with h5py.File(path, "w") as f:
+        f.attrs.update(
+            {
+                "format": "frictionlab-run",
+                "format_version": 1,
+                "frictionlab_version": "0.1.0",
+                "created": "2026-12-01T00:00:00+00:00",
+                "scenario": run.scenario_text,
+                "scenario_sha256": hashlib.sha256(run.scenario_text.encode()).hexdigest(),
+                "status": run.status,
+                "diverged_at": run.diverged_at,
+                "diverged_reason": run.diverged_reason,
+                "samples": run.samples,
+                "wall_time": run.wall_time,
+                "versions": "{}",
+            }
+        )
+        time = f.create_dataset("time", data=run.signals["time"])
+        time.make_scale("time")
+        for name, values in run.signals.items():
+            if name != "time":
+                ds = f.create_dataset(f"signals/{name}", data=values)
+                ds.attrs.update({"units": run.meta[name][0], "description": run.meta[name][1]})
+                ds.dims[0].attach_scale(time)
+        f.create_group("metrics").attrs.update(run.metrics)
+
+
+def test_files_of_format_version_1_still_load(saved, tmp_path):
+    run, _ = saved
+    old = tmp_path / "v1.h5"
+    write_version_1(run, old)
+    back = frictionlab.load_run(old)
+    assert back.attrs["format_version"] == 1 and back.status == run.status
+    assert set(back.signals) == set(run.signals)
+    for name in SIGNALS:
+        np.testing.assert_array_equal(back.signals[name], run.signals[name], err_msg=name)
+    assert back.info["weights"].axis_name == "basis"
+    assert back.to_xarray()["weights"].dims == ("time", "basis")
+    np.testing.assert_equal(frictionlab.simulate(back.scenario).metrics, run.metrics)
 
 
 def test_load_run_round_trip_and_rerun_is_bit_identical(saved):

@@ -438,7 +438,9 @@ def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
 
 
 def test_load_estimation_reads_back_what_estimate_saved(tmp_path):
-    from frictionlab.estimate import estimate, load_estimation, load_source, save_estimation
+    from frictionlab.estimate import estimate
+    from frictionlab.estimate_file import load_estimation, save_estimation
+    from frictionlab.sources import load_source
 
     src = load_source(CONFIGS / "signals" / "sine.yaml")
     result = estimate(src, ["adaptive:gamma=1000,k=100", "finite-difference", "kalman"])

@@ -50,16 +50,9 @@ def err(message: str) -> None:
 def echo_json(data) -> None:
     """`data` as one line of strict JSON: a NaN or an infinity (a metric of a run that blew up)
     is null, as JSON has neither."""
-    from frictionlab.results import json_number
+    from frictionlab.formatting import jsonable
 
-    def clean(x):
-        if isinstance(x, dict):
-            return {k: clean(v) for k, v in x.items()}
-        if isinstance(x, (list, tuple)):
-            return [clean(v) for v in x]
-        return json_number(x)
-
-    typer.echo(json.dumps(clean(data), allow_nan=False))
+    typer.echo(json.dumps(jsonable(data), allow_nan=False))
 
 
 def table(head: list[str], body: list[list[str]], left: tuple[int, ...] = (0,)) -> str:

@@ -80,8 +80,10 @@ def register(app: typer.Typer) -> None:
         """Run estimators open loop on a position record: RMS and max error and lag against the
         true velocity (where known); the estimates go to one HDF5 file."""
         from frictionlab.estimate import estimate as run_estimate
-        from frictionlab.estimate import load_source, save_estimation
-        from frictionlab.results import check_writable, default_path
+        from frictionlab.estimate_file import save_estimation
+        from frictionlab.files import check_writable
+        from frictionlab.results import default_path
+        from frictionlab.sources import load_source
         from frictionlab.variants import parse_variants
 
         variants = parse_variants(estimator or [])

@@ -64,7 +64,8 @@ def register(app: typer.Typer) -> None:
     ):
         """Simulate SCENARIO, print its metrics and save one HDF5 results file."""
         from frictionlab.config import load_scenario
-        from frictionlab.results import check_writable, default_path, save_run
+        from frictionlab.files import check_writable
+        from frictionlab.results import default_path, save_run
         from frictionlab.simulate import simulate
 
         sc = load_scenario(scenario, set_ or [])

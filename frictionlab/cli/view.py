@@ -35,9 +35,10 @@ def register(app: typer.Typer) -> None:
     ):
         """Open results files in a Rerun viewer it spawns, overlaid (or write them with --rrd);
         or one file of `frictionlab estimate`."""
-        from frictionlab.estimate import FORMAT as ESTIMATE_FORMAT
-        from frictionlab.estimate import load_estimation
-        from frictionlab.results import file_format, load_run
+        from frictionlab.estimate_file import FORMAT as ESTIMATE_FORMAT
+        from frictionlab.estimate_file import load_estimation
+        from frictionlab.hdf5 import file_format
+        from frictionlab.results import load_run
         from frictionlab.viewer import check, show_estimation, show_runs
 
         spawn = rerun or (rrd is None and rerun_connect is None)

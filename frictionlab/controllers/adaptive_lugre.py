@@ -114,7 +114,14 @@ class AdaptiveLuGre(Controller):
             Signal("friction_estimate", "N", "F̂ = σ0 ẑ + σ1 ẑ' + σ2 v̂"),
             Signal("bristle_estimate", "m", "ẑ, the observed bristle deflection"),
             Signal(
-                "weights", "s/m", "k̂, the adapted fuzzy weights of α", width=len(self.fuzzy.centers)
+                "weights",
+                "s/m",
+                "k̂, the adapted fuzzy weights of α",
+                width=len(self.fuzzy.centers),
+                axis="basis",
+                axis_values=tuple(self.fuzzy.centers),
+                axis_units="m/s",
+                axis_description="v̄_j, the centre of each fuzzy set",
             ),
         )
 

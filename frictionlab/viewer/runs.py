@@ -183,12 +183,7 @@ def blueprint(runs: list[tuple[str, str, dict[str, int]]], horizon: float | None
 
 def scenario_signals(scenario) -> dict[str, int]:
     """The signals (and columns) a run of `scenario` records, before it runs."""
-    from frictionlab.simulate import CORE_SIGNALS
-
-    out = {s.name: s.width for s in CORE_SIGNALS[1:]}
-    out.update({f"estimator/{s.name}": s.width for s in scenario.estimator.internals()})
-    out.update({s.name: s.width for s in scenario.controller.signals()})
-    return {k: w for k, w in out.items() if w > 0}
+    return {s.name: s.width for s in scenario.layout().signals if s.name != "time" and s.width > 0}
 
 
 def show_runs(

@@ -140,7 +140,7 @@ def check(
             "use --rerun, --rerun-connect or --rrd"
         )
     if rrd is not None:
-        from frictionlab.results import check_name_lengths
+        from frictionlab.files import check_name_lengths
 
         rrd = Path(rrd)
         check_name_lengths(rrd)
@@ -165,7 +165,7 @@ class Stream:
     """Recordings of the same id to a viewer and/or an .rrd file; a viewer going away is told once.
 
     Viewer and file have a stream each, so that a viewer that stops receiving is dropped without
-    holding up the file. The .rrd is written to `results.part_path(rrd)` and renamed on `close`.
+    holding up the file. The .rrd is written to `files.part_path(rrd)` and renamed on `close`.
     """
 
     def __init__(
@@ -205,7 +205,7 @@ class Stream:
             if blueprint is not None:  # active now, also in a viewer that shows an older layout
                 self.viewer.send_blueprint(blueprint, make_active=True, make_default=True)
         if self.rrd is not None:
-            from frictionlab.results import part_path, remove_stale_parts
+            from frictionlab.files import part_path, remove_stale_parts
 
             remove_stale_parts(self.rrd.parent)  # of killed runs, as for results files
             self.part = part_path(self.rrd)
