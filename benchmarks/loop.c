@@ -1,5 +1,5 @@
 /* The full-state loop of configs/full-state.yaml in plain C: the speed mark for benchmarks/loop.py.
- * Same page (shared/spec/simulation.md), same order of updates, same recording every 10th sample
+ * Same loop (docs/simulation.md), same order of updates, same recording every 10th sample
  * and the same metric accumulators; prints "seconds rms_error" so that the result can be checked
  * against frictionlab's (0.0731129). Build: cc -O2 loop.c -lm */
 #include <math.h>

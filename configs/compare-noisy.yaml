@@ -1,5 +1,5 @@
 # The paper's noisy example (configs/paper-noisy.yaml: Mitsunaga & Matsuo 2008, Sec. 4.3, additive
-# N(0, 10⁻⁴) on the measured position, read as std 0.01 m, paper-notes §5), set up to compare velocity
+# N(0, 10⁻⁴) on the measured position, read as std 0.01 m, docs/model.md §5), set up to compare velocity
 # estimators. Plant, reference, controller and noise are the paper's; only the estimator differs.
 #
 # Suggested comparison (each --estimator replaces the estimator section below; 5 noise seeds):
@@ -8,7 +8,7 @@
 #     -e finite-difference -e dirty-derivative:tau=0.5 -e high-gain:epsilon=0.1 \
 #     -e kalman:process_noise=0.001 -e levant:lipschitz=1 -e levant:lipschitz=1,order=2
 #
-# The estimator: the adaptive differential filter with gains measured to track here (paper-notes §6:
+# The estimator: the adaptive differential filter with gains measured to track here (docs/model.md §6:
 # the published k = 1, γ = 0.5 diverge within seconds). Measured with `frictionlab compare` on this
 # scenario (300 s, seed 1 unless said): γ = 100 diverges for every k in 10…200; γ = 200 diverges in
 # 4 of 5 seeds at k = 50; γ = 300…3000 track, best near γ = 1000 (rms_error 0.144 m at k = 100,
@@ -41,14 +41,14 @@ controller:
   fuzzy:
     centers: [-1.0, -0.5, 0.0, 0.5, 1.0]   # v̄_1..5 [m/s]
     widths: 0.5                  # σ_j = 0.5 [m/s]
-  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: paper-notes §4 defaults
+  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: docs/model.md §4 defaults
 estimator:
   kind: adaptive                 # the adaptive differential filter, eqs. 9-11
   k: 100.0                       # not the paper's k = 1: measured, see the header
   gamma: 1000.0                  # not the paper's γ = 0.5: measured, see the header
-  initial: {theta: 0.0, epsilon: 0.0}   # not in the paper: paper-notes §3 defaults; ŷ_T(0) = y_m(0)
+  initial: {theta: 0.0, epsilon: 0.0}   # not in the paper: docs/model.md §3 defaults; ŷ_T(0) = y_m(0)
 noise:
-  std: 0.01                      # N(0, 10⁻⁴) read as variance 1e-4: std 0.01 m (paper-notes §5)
+  std: 0.01                      # N(0, 10⁻⁴) read as variance 1e-4: std 0.01 m (docs/model.md §5)
   seed: 1                        # --seeds N runs seeds 1 … N
 simulation:
   duration: 300.0                # the figures' horizon [0, 300] s

@@ -1,6 +1,6 @@
 # The paper's example (Mitsunaga & Matsuo 2008, Sec. 4.3) with the true velocity: the full-state
 # compensator of Canudas de Wit et al. that the paper starts from (Sec. 4.1). The yardstick for the
-# position-only loop; simulation.md gives its known answer (rms_error 0.0731129).
+# position-only loop; docs/simulation.md gives its known answer (rms_error 0.0731129).
 # Every number below is printed in the paper unless a comment says otherwise.
 name: full-state
 description: the paper's example with the true velocity (the full-state law of Sec. 4.1)
@@ -28,7 +28,7 @@ controller:
   fuzzy:
     centers: [-1.0, -0.5, 0.0, 0.5, 1.0]   # v̄_1..5 [m/s]
     widths: 0.5                  # σ_j = 0.5 [m/s]
-  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: paper-notes §4 defaults
+  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: docs/model.md §4 defaults
 estimator:
   kind: "true"                   # the plant's velocity: the full-state law of Sec. 4.1 (eqs. 16-25)
 noise:

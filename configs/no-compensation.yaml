@@ -1,5 +1,5 @@
 # The baseline: the paper's plant, reference and PD gains (Sec. 4.3) with the friction left
-# uncompensated and the true velocity, to show what compensation buys. simulation.md: rms_error 0.974035.
+# uncompensated and the true velocity, to show what compensation buys. docs/simulation.md: rms_error 0.974035.
 # Every number below is printed in the paper unless a comment says otherwise.
 name: no-compensation
 description: the paper's plant, reference and PD gains with no friction compensation

@@ -1,5 +1,5 @@
 # The example of Mitsunaga & Matsuo 2008, Sec. 4.3, with the noisy measurement of the paper's right-hand
-# figures: additive N(0, 10⁻⁴) on the measured position, read as std 0.01 m (paper-notes §5).
+# figures: additive N(0, 10⁻⁴) on the measured position, read as std 0.01 m (docs/model.md §5).
 # Every number below is printed in the paper unless a comment says otherwise.
 name: paper-noisy
 description: Mitsunaga & Matsuo 2008, Sec. 4.3, noise N(0, 1e-4) on the measured position
@@ -27,14 +27,14 @@ controller:
   fuzzy:
     centers: [-1.0, -0.5, 0.0, 0.5, 1.0]   # v̄_1..5 [m/s]
     widths: 0.5                  # σ_j = 0.5 [m/s]
-  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: paper-notes §4 defaults
+  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: docs/model.md §4 defaults
 estimator:
   kind: adaptive                 # the adaptive differential filter, eqs. 9-11
   k: 1.0                         # k = 1
   gamma: 0.5                     # γ = 0.5
-  initial: {theta: 0.0, epsilon: 0.0}   # not in the paper: paper-notes §3 defaults; ŷ_T(0) = y_m(0)
+  initial: {theta: 0.0, epsilon: 0.0}   # not in the paper: docs/model.md §3 defaults; ŷ_T(0) = y_m(0)
 noise:
-  std: 0.01                      # N(0, 10⁻⁴) read as variance 1e-4: std 0.01 m (paper-notes §5)
+  std: 0.01                      # N(0, 10⁻⁴) read as variance 1e-4: std 0.01 m (docs/model.md §5)
   seed: 1
 simulation:
   duration: 300.0                # the figures' horizon [0, 300] s

@@ -1,4 +1,4 @@
-# The example of Mitsunaga & Matsuo 2008, Sec. 4.3, noise-free, as read in shared/spec/paper-notes.md.
+# The example of Mitsunaga & Matsuo 2008, Sec. 4.3, noise-free, as read in docs/model.md.
 # Every number below is printed in the paper unless a comment says otherwise.
 name: paper
 description: Mitsunaga & Matsuo 2008, Sec. 4.3, noise-free, published gains
@@ -26,12 +26,12 @@ controller:
   fuzzy:
     centers: [-1.0, -0.5, 0.0, 0.5, 1.0]   # v̄_1..5 [m/s]
     widths: 0.5                  # σ_j = 0.5 [m/s]
-  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: paper-notes §4 defaults
+  initial: {bristle: 0.0, filter: 0.0, weights: 0.0}     # not in the paper: docs/model.md §4 defaults
 estimator:
   kind: adaptive                 # the adaptive differential filter, eqs. 9-11
   k: 1.0                         # k = 1
   gamma: 0.5                     # γ = 0.5
-  initial: {theta: 0.0, epsilon: 0.0}   # not in the paper: paper-notes §3 defaults; ŷ_T(0) = y_m(0)
+  initial: {theta: 0.0, epsilon: 0.0}   # not in the paper: docs/model.md §3 defaults; ŷ_T(0) = y_m(0)
 noise:
   std: 0.0                       # noise-free case
   seed: 1

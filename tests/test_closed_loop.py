@@ -8,7 +8,7 @@ import pytest
 from frictionlab import simulate
 from tests.conftest import scenario
 
-# simulation.md, "A known answer": an independent program of the same page.
+# docs/simulation.md, "A known answer": computed by an independent implementation of that loop.
 KNOWN_FULL_STATE = {
     "rms_error": 0.0731129, "max_error": 0.393674, "rms_error_steady": 0.0306555,
     "rms_velocity_error": 0.0, "rms_friction_error": 0.0823857, "rms_control": 1.04269,
@@ -58,7 +58,7 @@ def test_sample_time_convergence_is_first_order(full_state):
 def test_published_filter_gains_diverge_and_keep_their_data():
     run = simulate(scenario("paper"))
     assert run.status == "diverged"
-    assert 0 < run.diverged_at < 10.0  # "within a few seconds" (paper-notes §6)
+    assert 0 < run.diverged_at < 10.0  # "within a few seconds" (docs/model.md §6)
     assert run.diverged_at == pytest.approx(run.samples * 0.001)
     rows = -(-run.samples // 10)
     assert all(len(x) == rows for x in run.signals.values())
@@ -138,7 +138,8 @@ def test_nominal_mismatch_changes_the_loop():
 def test_the_loop_stops_where_the_fuzzy_basis_is_0_over_0():
     """A noisy finite difference (std 4 mm at 1 ms: v̂ noise ≈ 5.7 m/s) reaches |v̂| > ~20 m/s,
     where every Gaussian of the paper's sets underflows and ζ = μ/Σμ is 0/0: F̂ and u are NaN
-    and the run stops there, at the first such sample, as non-finite (simulation.md step 7)."""
+    and the run stops there, at the first such sample, as non-finite (docs/simulation.md
+    step 7)."""
     sc = scenario("full-state", "estimator={kind: finite-difference}", "noise.std=0.004",
                   "noise.seed=1", "simulation.duration=5", "output.every=1")
     run = simulate(sc)

@@ -1,9 +1,9 @@
 """Velocity estimators against signals with known derivatives.
 
 Open loop: `open_loop` drives a registered estimator's compiled `init`/`update` over sampled
-signals, exactly as the kernel does (simulation.md step 3). The contract tests iterate the registry,
-so a newly registered estimator is covered without being listed. Closed loop: a short smoke run of
-each estimator in the paper's example.
+signals, exactly as the kernel does (docs/simulation.md step 3). The contract tests iterate the
+registry, so a newly registered estimator is covered without being listed. Closed loop: a short
+smoke run of each estimator in the paper's example.
 """
 
 import importlib

@@ -1,4 +1,4 @@
-"""Results files: the layout of results.md, atomic writes, and re-running from a file."""
+"""Results files: the layout of docs/results.md, atomic writes, and re-running from a file."""
 
 import hashlib
 import math

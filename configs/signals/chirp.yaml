@@ -14,5 +14,5 @@ offset: 0.0             # [m]
 sample_time: 0.001      # Ts [s], as in the paper scenarios
 duration: 60.0          # T [s]; the first 10 % (6 s) is skipped as transient
 noise:
-  std: 0.001            # [m] 1 mm; the paper's noisy case is 0.01 m (paper-notes §5)
+  std: 0.001            # [m] 1 mm; the paper's noisy case is 0.01 m (docs/model.md §5)
   seed: 1               # numpy PCG64 seed, one draw per sample

@@ -12,5 +12,5 @@ offset: 0.0             # [m]
 sample_time: 0.001      # Ts [s], the paper example's 1 ms
 duration: 20.0          # [s]: 10 periods; the first 10 % (2 s) is skipped as transient
 noise:
-  std: 0.0              # [m]; 0.01 is the paper's noisy case (paper-notes §5)
+  std: 0.0              # [m]; 0.01 is the paper's noisy case (docs/model.md §5)
   seed: 1               # numpy PCG64 seed, one draw per sample

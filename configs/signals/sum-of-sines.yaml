@@ -13,5 +13,5 @@ offset: 0.0             # [m]
 sample_time: 0.001      # Ts [s]
 duration: 100.0         # [s]: one period of the slowest term; the first 10 s are skipped
 noise:
-  std: 0.01             # [m] the paper's noisy case, N(0, 10⁻⁴) (paper-notes §5)
+  std: 0.01             # [m] the paper's noisy case, N(0, 10⁻⁴) (docs/model.md §5)
   seed: 1
