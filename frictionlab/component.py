@@ -18,6 +18,7 @@ and `s` its float64 state vector (mutated in place):
 
 from __future__ import annotations
 
+import typing
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
@@ -44,9 +45,22 @@ class Section(BaseModel):
     def _no_booleans_for_numbers(cls, data):
         if isinstance(data, dict):
             for name, field in cls.model_fields.items():
-                if field.annotation in (float, int) and isinstance(data.get(name), bool):
-                    raise ValueError(f"{name}: expected a number (got {data[name]!r})")
+                value = data.get(name)
+                items = value if isinstance(value, list) else [value]
+                if takes_numbers(field.annotation) and any(isinstance(x, bool) for x in items):
+                    raise ValueError(f"{name}: expected a number (got {value!r})")
         return data
+
+
+def takes_numbers(annotation) -> bool:
+    """Whether a field of this type takes numbers: float, int or a Literal of numbers, alone or in
+    an Optional, a union or a list (where pydantic would read a boolean as 1 or 0)."""
+    if annotation in (float, int):
+        return True
+    args = typing.get_args(annotation)
+    if typing.get_origin(annotation) is typing.Literal:
+        return any(isinstance(a, (int, float)) and not isinstance(a, bool) for a in args)
+    return any(takes_numbers(a) for a in args)
 
 
 class Component(Section):

@@ -2,11 +2,11 @@
 
     μ_j(v) = exp(−(v − v̄_j)² / (2 σ_j²)),    ζ_j(v) = μ_j(v) / Σ_i μ_i(v)
 
-The ζ_j form a partition of unity. They are evaluated as written (paper-notes §2): where every
+The ζ_j form a partition of unity. They are evaluated as written (docs/model.md §2): where every
 μ_j underflows to 0 (|v − v̄_j| > ~38.6 σ_j for all j, e.g. |v̂| > ~20 m/s for the paper's sets),
 Σ μ_i = 0 and ζ is 0/0 = NaN, so that the loop stops there as non-finite, as an implementation of
 the formula does. (A log-sum-exp shift would stay finite and carry a noisy run on for up to seconds
-past that point: another result than the contract's.)
+past that point: another result than the formula's.)
 """
 
 import math

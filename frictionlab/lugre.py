@@ -9,7 +9,7 @@ settles at z_ss = sgn(v) g(v) / σ0, so F → sgn(v) g(v) + σ2 v: the Stribeck 
 (|v| small) z' ≈ v: the bristles deflect with the displacement and F ≈ σ0 z, a spring.
 
 Parameters are passed as the plant vector p = [M, σ0, σ1, σ2, fc, fs, vs] (see `PLANT_PARAMETERS`).
-Source: paper-notes §1 (Mitsunaga & Matsuo 2008, Sec. 3).
+Source: docs/model.md §1 (Mitsunaga & Matsuo 2008, Sec. 3).
 """
 
 import math

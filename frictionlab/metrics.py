@@ -1,4 +1,4 @@
-"""Run metrics (simulation.md, "Metrics"), formed from the kernel's accumulators over every sample.
+"""Run metrics (docs/simulation.md, "Metrics"), formed from the kernel's accumulators over every sample.
 
 Tracking metrics use the true position y, not the measurement; e_true = y_d − y.
 """
@@ -34,7 +34,7 @@ UNITS = {
 
 
 def from_accumulators(acc: np.ndarray, n: int, ts: float, x: np.ndarray) -> dict[str, float]:
-    """simulation.md's metrics from the kernel's accumulators over the n simulated samples."""
+    """docs/simulation.md's metrics from the kernel's accumulators over the n simulated samples."""
     a = dict(zip(ACCUMULATORS, acc))
     return {
         "rms_error": math.sqrt(a["sum_e2"] / n),

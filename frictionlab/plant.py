@@ -3,7 +3,7 @@
     M y'' + F(y', z) = u,    z' = y' − α(y') |y'| z
 
 State (y [m], v [m/s], z [m]); parameter vector p = [M, σ0, σ1, σ2, fc, fs, vs].
-Source: Mitsunaga & Matsuo 2008, Sec. 3; paper-notes §1.
+Source: Mitsunaga & Matsuo 2008, Sec. 3; docs/model.md §1.
 """
 
 import numpy as np

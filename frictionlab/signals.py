@@ -6,7 +6,7 @@ A signal spec is a YAML file validated like a scenario (unknown keys are errors)
 - `chirp`:        y = A sin(2π (f0 t + (f1 − f0) t² / (2T)) + φ) + offset, T = duration (linear chirp)
 - `sum-of-sines`: y = Σ A_i sin(2π f_i t + φ_i) + offset
 
-Samples t_k = k Ts, k = 0 … N−1, N = round(duration / Ts) (as in simulation.md). The measurement is
+Samples t_k = k Ts, k = 0 … N−1, N = round(duration / Ts) (as in docs/simulation.md). The measurement is
 y_m,k = y(t_k) + n_k with n_k from numpy's PCG64(noise.seed), one draw per sample (none if std = 0);
 the analytic derivative y'(t_k) is the ground truth.
 """

@@ -1,5 +1,5 @@
 """Adaptive LuGre friction compensation with a fuzzy expansion of α (Canudas de Wit & Lischinsky
-1997, as used by Mitsunaga & Matsuo 2008, eqs. 16–18, 21–33; paper-notes §4).
+1997, as used by Mitsunaga & Matsuo 2008, eqs. 16–18, 21–33; docs/model.md §4).
 
     e = y_d − y_m,  ê = y_d' − v̂,  ρ = σ0/σ1,  c = (Kp − ρ Kd + M ρ²)/σ0
     z̃  = (M/σ1) ê + ((Kd − M ρ)/σ1) e + e_f        e_f' = −ρ e_f + c ρ e
@@ -57,7 +57,7 @@ class LuGreInitial(Section):
     bristle: float = Field(0.0, description="ẑ(0) [m]")
     filter: float = Field(0.0, description="e_f(0) [m]")
     weights: float | list[float] = Field(
-        0.0, description="k̂(0), one for all or one per centre [s/m]"
+        0.0, description="k̂(0), one for all or one per centre [1/m]"
     )
 
 
@@ -70,7 +70,7 @@ class AdaptiveLuGre(Controller):
     kd: float = Field(1.0, gt=0, description="velocity gain Kd [N s/m]")
     k0: float = Field(1.0, gt=0, description="observer gain on z̃, k0 [1/s]")
     k1: float = Field(0.1, gt=0, description="observer gain on e, k1 [1/s]")
-    adaptation_gain: float = Field(50.0, gt=0, description="γ_k in Γ = γ_k I [1/m]")
+    adaptation_gain: float = Field(50.0, gt=0, description="γ_k in Γ = γ_k I [1/(m⁴ s)]")
     fuzzy: Fuzzy = Fuzzy()
     nominal: Nominal = Nominal()
     initial: LuGreInitial = LuGreInitial()
@@ -115,7 +115,7 @@ class AdaptiveLuGre(Controller):
             Signal("bristle_estimate", "m", "ẑ, the observed bristle deflection"),
             Signal(
                 "weights",
-                "s/m",
+                "1/m",
                 "k̂, the adapted fuzzy weights of α",
                 width=len(self.fuzzy.centers),
                 axis="basis",

@@ -1,4 +1,4 @@
-"""The plant values a controller assumes (paper-notes §4: M, σ0, σ1, σ2 are known to it)."""
+"""The plant values a controller assumes (docs/model.md §4: M, σ0, σ1, σ2 are known to it)."""
 
 from pydantic import Field
 

@@ -32,7 +32,7 @@ class PD(Controller):
         return (
             Signal("friction_estimate", "N", "F̂, the compensated friction (none: 0)"),
             Signal("bristle_estimate", "m", "ẑ, the estimated bristle deflection (none: 0)"),
-            Signal("weights", "s/m", "k̂, the adapted fuzzy weights (none)", width=0, axis="basis"),
+            Signal("weights", "1/m", "k̂, the adapted fuzzy weights (none)", width=0, axis="basis"),
         )
 
 

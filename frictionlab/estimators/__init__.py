@@ -1,4 +1,4 @@
-"""Velocity estimators: v̂_k from the measured positions y_m,0 … y_m,k (simulation.md step 3).
+"""Velocity estimators: v̂_k from the measured positions y_m,0 … y_m,k (docs/simulation.md step 3).
 
 Continuous-time estimators are discretised by forward Euler at the sample time: the output at t_k
 is read from the state at t_k, then the state advances one step using y_m,k. Exceptions, each

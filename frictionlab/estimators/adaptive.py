@@ -14,7 +14,7 @@ at max(ε̂_T(0), max|e_T|/leakage)), and a dead zone: θ̂_T and ε̂_T are fro
 the samples where |e_T| exceeds it.
 
 Discretised by forward Euler at Ts. Once the filter slides (e_T ≡ 0) θ̂_T stops adapting and the
-switching term carries the mismatch; under noise ε̂_T only grows (paper-notes §3). θ̂_T, ε̂_T and
+switching term carries the mismatch; under noise ε̂_T only grows (docs/model.md §3). θ̂_T, ε̂_T and
 e_T are recorded so that this shows.
 """
 

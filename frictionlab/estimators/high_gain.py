@@ -10,7 +10,7 @@ s² + α1 s + α2 must be Hurwitz (α1, α2 > 0); the default α1 = 2, α2 = 1 p
 sine A sin ωt with ωε ≪ 1 is differentiated with error ≈ (α1/α2) ε A ω². White measurement noise
 of std σ comes out with RMS ≈ σ (α2/ε) √(Ts / (2 α1 ε)) (for Ts ≪ ε): the price of a small ε.
 
-Discretisation: exact zero-order hold, not forward Euler (documented exception to simulation.md
+Discretisation: exact zero-order hold, not forward Euler (documented exception to docs/simulation.md
 step 3). The measurement y_m,k is held over [t_k, t_k + Ts) and the linear observer is integrated
 exactly: x̂_{k+1} = Φ x̂_k + Γ y_m,k with Φ = e^{A Ts}, Γ = ∫₀^Ts e^{A s} ds B, computed once from
 the scenario's sample time. It is stable for every ε > 0 (Φ's eigenvalues are e^{−Ts/ε} for the

@@ -1,7 +1,7 @@
 """Sinusoidal reference y_d = A sin(2π f t + φ) + offset, with analytic y_d' and y_d''.
 
 The paper's example (Sec. 4.3) is A = 3 m, f = 0.01 Hz (y_d = 3 sin 0.02πt); its printed
-y_d'' = −0.0012π sin 0.02πt is an erratum for −0.0012π² sin 0.02πt (paper-notes §5).
+y_d'' = −0.0012π sin 0.02πt is an erratum for −0.0012π² sin 0.02πt (docs/model.md §5).
 """
 
 import math
