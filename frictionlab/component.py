@@ -64,11 +64,16 @@ def takes_numbers(annotation) -> bool:
 
 
 class Component(Section):
-    """A scenario section that selects and parametrises one compiled block."""
+    """A scenario section that selects and parametrises one compiled block.
+
+    A block declares its key once, `kind: Literal["key"] = "key"`; the registry sets `kind_key`
+    from it. `functions` is the contract its module's compiled functions follow (name → the
+    arguments), checked when the block is registered (frictionlab.registry)."""
 
     kind_key: ClassVar[str]
     summary: ClassVar[str] = ""
     kernel_module: ClassVar[str | None] = None
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {}
 
     @classmethod
     def module_name(cls) -> str:
@@ -82,9 +87,16 @@ class Component(Section):
 class Reference(Component):
     """A desired trajectory y_d(t) with analytic first and second derivatives."""
 
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {"evaluate": ("p", "t")}
+
 
 class Estimator(Component):
     """A causal velocity estimator run at the sample time."""
+
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {
+        "init": ("p", "s", "ym0"),
+        "update": ("p", "s", "ym", "v", "ts", "out"),
+    }
 
     def internals(self) -> tuple[Signal, ...]:
         """Channels recorded under /signals/estimator/."""
@@ -97,6 +109,10 @@ class Estimator(Component):
 class Controller(Component):
     """A sampled control law: u_k from the measurement, the velocity estimate and the reference."""
 
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {
+        "update": ("p", "s", "t", "yd", "yd1", "yd2", "ym", "vhat", "ts", "out")
+    }
+
     def signals(self) -> tuple[Signal, ...]:
         """Channels recorded under /signals/; the first is always friction_estimate (F̂)."""
         raise NotImplementedError
@@ -107,5 +123,9 @@ class Controller(Component):
 
 class Integrator(Component):
     """A fixed-step ODE method for the plant over one held-input sample."""
+
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {
+        "advance": ("p", "y", "v", "z", "u", "h", "n")
+    }
 
     order: ClassVar[int]

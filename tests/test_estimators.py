@@ -384,13 +384,21 @@ def test_adaptive_switching_gain_grows_under_noise_and_leakage_or_deadzone_bound
 # --- closed loop ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kind", ["dirty-derivative", "levant", "high-gain", "kalman"])
+# at their defaults on the paper's example; every other estimator tracks there
+DIVERGES_AT_DEFAULTS = {"adaptive": (2.3, 2.4)}  # the published k = 1, γ = 0.5 (docs/model.md §6)
+
+
+@pytest.mark.parametrize("kind", KINDS)
 def test_closed_loop_smoke(kind, make_scenario):
-    """The paper's example, 5 s, default estimator parameters: what happens is what is reported
-    (all four track at their defaults; none is tuned here)."""
+    """The paper's example, 5 s, default estimator parameters, for every registered estimator:
+    what happens is what is reported (none is tuned here)."""
     from frictionlab.simulate import simulate
 
     run = simulate(make_scenario("paper", f"estimator={{kind: {kind}}}", "simulation.duration=5"))
+    if kind in DIVERGES_AT_DEFAULTS:
+        low, high = DIVERGES_AT_DEFAULTS[kind]
+        assert run.status == "diverged" and low < run.diverged_at < high
+        return
     assert run.status == "ok" and run.samples == 5000
     assert math.isfinite(run.metrics["rms_velocity_error"])
     assert run.metrics["rms_velocity_error"] < 0.05

@@ -154,3 +154,24 @@ def test_a_broken_plugin_does_not_break_other_runs(tmp_path):
     assert asked.returncode == 2 and "Traceback" not in asked.stderr
     assert len(asked.stderr.strip().splitlines()) == 1
     assert "plugin 'broken' failed to load (no_such_module_anywhere" in asked.stderr
+
+
+def test_a_plugin_without_its_update_function_is_one_line(tmp_path):
+    """Checked at registration: the block, its module and what is missing, not an ImportError
+    from inside the generated kernel."""
+    env = fake_install(tmp_path)
+    module = tmp_path / "src" / "frictionlab_central_lag.py"
+    text = module.read_text()
+    module.write_text(text[: text.index("@njit(cache=True)\ndef update")])
+    done = frictionlab(
+        env, "run", str(FULL_STATE), "--set", "estimator.kind=central-lag",
+        "--out", str(tmp_path / "x.h5"),
+    )  # fmt: skip
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        "error: --set estimator.kind=central-lag: estimator.kind: estimator 'central-lag' cannot "
+        "be used (frictionlab_central_lag: no function update(p, s, ym, v, ts, out)); fix the block"
+    ]
+    assert not (tmp_path / "x.h5").exists()
+    listed = frictionlab(env, "list")
+    assert "central-lag" in listed.stdout and "cannot be used" in listed.stdout

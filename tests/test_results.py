@@ -106,7 +106,7 @@ def test_a_run_to_xarray_and_to_pandas(saved):
     run, path = saved
     back = frictionlab.load_run(path)
     ds = back.to_xarray()
-    assert ds["weights"].dims == ("time", "basis") and ds["weights"].attrs["units"] == "s/m"
+    assert ds["weights"].dims == ("time", "basis") and ds["weights"].attrs["units"] == "1/m"
     np.testing.assert_array_equal(ds["estimator/theta"], run.signals["estimator/theta"])
     assert ds.attrs["status"] == run.status and ds.attrs["scenario"] == run.scenario_text
     frame = back.to_pandas()

@@ -44,3 +44,5 @@ def register(app: typer.Typer) -> None:
                     typer.echo(f"      {name:<22} = {default!s:<14} {description}")
             for name, why in registry.broken.items():
                 typer.echo(f"  {name:<20} (plugin failed to load: {why})")
+            for name, why in registry.invalid.items():
+                typer.echo(f"  {name:<20} (cannot be used: {why})")

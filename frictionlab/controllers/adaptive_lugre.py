@@ -61,7 +61,7 @@ class LuGreInitial(Section):
     )
 
 
-@CONTROLLERS.register("adaptive-lugre")
+@CONTROLLERS.register
 class AdaptiveLuGre(Controller):
     summary = "Canudas de Wit adaptive LuGre compensator with fuzzy alpha (paper eqs. 16-33)"
 

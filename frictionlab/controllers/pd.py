@@ -15,7 +15,7 @@ from frictionlab.controllers.nominal import NominalMass
 from frictionlab.registry import CONTROLLERS
 
 
-@CONTROLLERS.register("pd")
+@CONTROLLERS.register
 class PD(Controller):
     summary = "PD with mass feed-forward, no friction compensation (the baseline)"
 

@@ -36,7 +36,7 @@ class AdaptiveInitial(Section):
     y_hat: float | None = Field(None, description="ŷ_T(0) [m]; null: the first measurement")
 
 
-@ESTIMATORS.register("adaptive")
+@ESTIMATORS.register
 class AdaptiveFilter(Estimator):
     summary = "Mitsunaga & Matsuo's adaptive differential filter (paper eqs. 9-11)"
 

@@ -25,7 +25,7 @@ from frictionlab.registry import ESTIMATORS
 PREVIOUS, VHAT = 0, 1
 
 
-@ESTIMATORS.register("dirty-derivative")
+@ESTIMATORS.register
 class DirtyDerivative(Estimator):
     summary = "backward difference through a first-order low-pass (backward Euler)"
 

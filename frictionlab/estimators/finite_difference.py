@@ -13,7 +13,7 @@ from frictionlab.component import Estimator
 from frictionlab.registry import ESTIMATORS
 
 
-@ESTIMATORS.register("finite-difference")
+@ESTIMATORS.register
 class FiniteDifference(Estimator):
     summary = "backward difference (y_m,k - y_m,k-1) / Ts"
 

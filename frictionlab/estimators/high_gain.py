@@ -34,7 +34,7 @@ from frictionlab.registry import ESTIMATORS
 X1, X2 = 0, 1
 
 
-@ESTIMATORS.register("high-gain")
+@ESTIMATORS.register
 class HighGain(Estimator):
     summary = "Khalil's linear high-gain observer of order 2 (exact ZOH discretisation)"
 

@@ -31,7 +31,7 @@ X, V, P00, P01, P11, STARTED = range(6)
 Q, R, PV0 = range(3)
 
 
-@ESTIMATORS.register("kalman")
+@ESTIMATORS.register
 class Kalman(Estimator):
     summary = "Kalman filter on a white-noise-acceleration model (a posteriori velocity)"
 

@@ -40,7 +40,7 @@ Z0, Z1, Z2 = 0, 1, 2
 ORDER, G0, G1, G2 = 0, 1, 2, 3
 
 
-@ESTIMATORS.register("levant")
+@ESTIMATORS.register
 class Levant(Estimator):
     summary = "Levant's robust exact (super-twisting) differentiator, order 1 or 2"
 

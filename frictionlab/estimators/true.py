@@ -9,7 +9,7 @@ from frictionlab.component import Estimator
 from frictionlab.registry import ESTIMATORS
 
 
-@ESTIMATORS.register("true")
+@ESTIMATORS.register
 class TrueVelocity(Estimator):
     summary = "the plant's true velocity (oracle; the full-state law)"
 

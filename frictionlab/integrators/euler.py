@@ -1,5 +1,7 @@
 """Explicit (forward) Euler: x ← x + h f(x, u). Order 1."""
 
+from typing import Literal
+
 from numba import njit
 
 from frictionlab.component import Integrator
@@ -7,9 +9,11 @@ from frictionlab.plant import derivatives
 from frictionlab.registry import INTEGRATORS
 
 
-@INTEGRATORS.register("euler")
+@INTEGRATORS.register
 class Euler(Integrator):
     summary = "explicit Euler, order 1"
+
+    kind: Literal["euler"] = "euler"
     order = 1
 
 

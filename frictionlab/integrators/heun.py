@@ -1,5 +1,7 @@
 """Heun's method (explicit trapezoid, RK2): average of the slopes at both ends of an Euler step. Order 2."""
 
+from typing import Literal
+
 from numba import njit
 
 from frictionlab.component import Integrator
@@ -7,9 +9,11 @@ from frictionlab.plant import derivatives
 from frictionlab.registry import INTEGRATORS
 
 
-@INTEGRATORS.register("heun")
+@INTEGRATORS.register
 class Heun(Integrator):
     summary = "Heun (explicit trapezoid, RK2), order 2"
+
+    kind: Literal["heun"] = "heun"
     order = 2
 
 

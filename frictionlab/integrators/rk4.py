@@ -1,5 +1,7 @@
 """The classic fourth-order Runge–Kutta method (Kutta 1901). Order 4."""
 
+from typing import Literal
+
 from numba import njit
 
 from frictionlab.component import Integrator
@@ -7,9 +9,11 @@ from frictionlab.plant import derivatives
 from frictionlab.registry import INTEGRATORS
 
 
-@INTEGRATORS.register("rk4")
+@INTEGRATORS.register
 class RK4(Integrator):
     summary = "classic Runge-Kutta, order 4"
+
+    kind: Literal["rk4"] = "rk4"
     order = 4
 
 

@@ -15,7 +15,7 @@ from frictionlab.component import Reference
 from frictionlab.registry import REFERENCES
 
 
-@REFERENCES.register("sine")
+@REFERENCES.register
 class Sine(Reference):
     summary = "y_d = amplitude sin(2 pi frequency t + phase) + offset"
 

@@ -19,7 +19,7 @@ from frictionlab.registry import ESTIMATORS
 HOOK_CALLED = False
 
 
-@ESTIMATORS.register("central-lag")
+@ESTIMATORS.register
 class CentralLag(Estimator):
     summary = "lagged central difference (y_m,k - y_m,k-2) / (2 Ts) (test plugin)"
 
@@ -32,7 +32,7 @@ class CentralLag(Estimator):
 def register() -> None:
     """Entry-point hook: registration already happened on import; note that the hook ran."""
     global HOOK_CALLED
-    ESTIMATORS.register("central-lag")(CentralLag)
+    ESTIMATORS.register(CentralLag)
     HOOK_CALLED = True
 
 

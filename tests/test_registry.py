@@ -1,0 +1,128 @@
+"""Registries: a block's key comes from its `kind` field, its module's contract is checked, and
+every registered block (references, estimators, controllers, integrators) keeps its contract."""
+
+import importlib
+import math
+import sys
+import textwrap
+from typing import Literal
+
+import numpy as np
+import pytest
+
+import frictionlab.scenario  # noqa: F401  (fills the registries)
+from frictionlab.component import Estimator
+from frictionlab.errors import UserError
+from frictionlab.registry import ALL, ESTIMATORS, REFERENCES, Registry, kind_of
+from tests.conftest import scenario
+
+BLOCKS = [(what, kind) for what, registry in ALL.items() for kind in sorted(registry)]
+
+
+@pytest.mark.parametrize(("what", "kind"), BLOCKS)
+def test_every_block_keeps_its_contract(what, kind):
+    cls = ALL[what].get(kind)
+    assert cls.kind_key == kind == kind_of(cls)
+    assert cls.summary, f"{what} {kind} has no summary for `frictionlab list`"
+    module = importlib.import_module(cls.module_name())
+    for function in cls.functions:
+        assert callable(getattr(module, function)), (kind, function)
+    assert not ALL[what].invalid and not ALL[what].broken
+
+
+def test_there_is_a_block_of_each_sort():
+    assert {what for what, _ in BLOCKS} == set(ALL)
+
+
+@pytest.mark.parametrize("kind", sorted(REFERENCES))
+def test_references_derivatives_are_the_derivatives(kind):
+    """y_d' and y_d'' agree with central differences of y_d and y_d' (error O(h²))."""
+    sc = scenario("paper")
+    evaluate = importlib.import_module(REFERENCES.get(kind).module_name()).evaluate
+    p = sc.reference.parameters(sc)
+    h = 1e-3
+    for t in (0.0, 7.3, 41.0, 123.4):
+        _, d0, a0 = evaluate(p, t)
+        ym, dm, _ = evaluate(p, t - h)
+        yp, dp, _ = evaluate(p, t + h)
+        assert math.isclose((yp - ym) / (2 * h), d0, rel_tol=1e-6, abs_tol=1e-9)
+        assert math.isclose((dp - dm) / (2 * h), a0, rel_tol=1e-6, abs_tol=1e-9)
+
+
+def test_the_key_is_taken_from_the_kind_field():
+    registry = Registry("estimator")
+
+    @registry.register
+    class Plain(Estimator):
+        kind: Literal["plain"] = "plain"
+
+    assert Plain.kind_key == "plain" and registry._entries["plain"] is Plain
+    with pytest.raises(TypeError, match="registered as 'other' but its kind is 'plain'"):
+        registry.register("other")(Plain)
+    with pytest.raises(TypeError, match='kind: Literal\\["key"\\] = "key"'):
+
+        @registry.register
+        class Keyless(Estimator):
+            pass
+
+
+CONTRACT_CASES = {
+    "no update": ("init", None, "no function update(p, s, ym, v, ts, out)"),
+    "wrong arguments": ("init", "def update(p, s, ym, ts, out):", "update takes 5 argument(s)"),
+    "not compiled": ("init", "plain", "update is not compiled: decorate it with @numba.njit"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CONTRACT_CASES))
+def test_a_block_that_breaks_its_contract_is_one_line_naming_block_module_and_what(
+    case, tmp_path, monkeypatch
+):
+    """A block whose module lacks a contract function is refused when first asked for, in one
+    line, instead of failing inside the generated kernel."""
+    _, update, expected = CONTRACT_CASES[case]
+    body = {
+        None: "",
+        "plain": "def update(p, s, ym, v, ts, out):\n    return 0.0\n",
+    }.get(update, f"@njit(cache=True)\n{update}\n    return 0.0\n")
+    name = f"broken_block_{case.replace(' ', '_')}"
+    (tmp_path / f"{name}.py").write_text(
+        textwrap.dedent(
+            f'''
+            from typing import Literal
+            from numba import njit
+            from frictionlab.component import Estimator
+            from frictionlab.registry import ESTIMATORS
+
+            @ESTIMATORS.register
+            class Broken(Estimator):
+                summary = "broken on purpose"
+                kind: Literal["{name}"] = "{name}"
+
+            @njit(cache=True)
+            def init(p, s, ym0):
+                pass
+
+            '''
+        )
+        + body
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(ESTIMATORS, "_entries", dict(ESTIMATORS._entries))
+    monkeypatch.setattr(ESTIMATORS, "invalid", dict(ESTIMATORS.invalid))
+    importlib.import_module(name)
+    try:
+        assert name not in ESTIMATORS
+        with pytest.raises(UserError) as err:
+            scenario("full-state", f"estimator.kind={name}")
+        message = str(err.value)
+        assert len(message.splitlines()) == 1
+        assert f"estimator {name!r} cannot be used ({name}: {expected}" in message
+    finally:
+        sys.modules.pop(name, None)
+
+
+def test_blocks_signals_are_distinct_from_the_core():
+    sc = scenario("paper")
+    names = [s.name for s in sc.layout().signals]
+    assert len(names) == len(set(names))
+    assert np.sum([s.width for s in sc.layout().signals]) == sc.layout().width
