@@ -279,3 +279,28 @@ def compare(
     for i in sorted(finished):
         rows[todo[i][0].slug].runs.append(finished[i])
     return result
+
+
+def show(
+    result: Comparison,
+    *,
+    spawn: bool = False,
+    connect: str | None = None,
+    rrd=None,
+    force: bool = False,
+    notify: Notify | None = None,
+) -> None:
+    """The runs of a comparison overlaid in a Rerun viewer and/or an .rrd, each named after its
+    scenario, variant and seed."""
+    from frictionlab.results import load_run
+    from frictionlab.viewer import show_runs
+
+    name = result.scenario.name
+    titles = [
+        f"{name} {r.variant.label}" + (f" seed {r.seed}" if r.seed is not None else "")
+        for r in result.runs
+    ]
+    runs = [load_run(r.path) for r in result.runs]
+    show_runs(
+        runs, spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify, titles=titles
+    )

@@ -121,8 +121,22 @@ def parse_yaml(text: str, where: str) -> tuple[dict, dict[Loc, int]]:
     return data, lines
 
 
+def kind_sections() -> dict[str, KindOf]:
+    """The scenario's sections chosen by `kind` (reference, controller, estimator) → their KindOf."""
+    return {
+        name: marker
+        for name, field in Scenario.model_fields.items()
+        for marker in field.metadata
+        if isinstance(marker, KindOf)
+    }
+
+
 def apply_override(data: dict, assignment: str) -> Loc:
-    """Apply one `dotted.path=value` (value read as YAML) to `data`; return the path."""
+    """Apply one `dotted.path=value` (value read as YAML) to `data`; return the path.
+
+    A new kind for a section chosen by kind (`estimator.kind=kalman`, or `estimator=kalman`)
+    starts that section from the new kind's defaults: the old kind's keys would not fit it. The
+    same kind keeps the section's keys; overrides after it apply on top."""
     if "=" not in assignment:
         raise UserError(f"--set {assignment}: expected dotted.path=value")
     dotted, _, text = assignment.partition("=")
@@ -133,6 +147,20 @@ def apply_override(data: dict, assignment: str) -> Loc:
         value = load_yaml(text, f"--set {assignment}") if text.strip() else None
     except yaml.YAMLError:
         raise UserError(f"--set {assignment}: the value is not a YAML scalar or list") from None
+    sections = kind_sections()
+    if keys[0] in sections and len(keys) <= 2 and keys[1:] in ((), ("kind",)):
+        if len(keys) == 1 and (isinstance(value, str) or value is True):
+            value = {"kind": value}  # estimator=kalman: the kind alone
+        if len(keys) == 2:
+            section = data.get(keys[0])
+            current = (
+                section.get("kind", sections[keys[0]].default)
+                if isinstance(section, dict)
+                else None
+            )
+            if value != current:
+                data[keys[0]] = {"kind": value}
+                return keys
     set_path(data, keys, value, f"--set {assignment}")
     return keys
 
@@ -293,6 +321,37 @@ def scenario_text(scenario: Scenario) -> str:
     return yaml.safe_dump(
         scenario.to_dict(), sort_keys=False, allow_unicode=True, default_flow_style=None, width=100
     )
+
+
+def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    """Nested mappings as dotted paths to their leaves (lists are leaves)."""
+    if not isinstance(data, dict) or not data:
+        return {prefix: data}
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        out.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
+    return out
+
+
+def differences(before: Scenario, after: Scenario) -> dict[str, tuple[str, str]]:
+    """The values that differ between two scenarios: dotted path → (before, after), as YAML
+    scalars ("—" where a path is absent, e.g. the keys of another estimator kind)."""
+
+    def show(value: Any) -> str:
+        if value is _ABSENT:
+            return "—"
+        text = yaml.safe_dump(value, default_flow_style=True, width=1 << 20).strip()
+        return text.removesuffix("...").strip()
+
+    a, b = _flat(before.to_dict()), _flat(after.to_dict())
+    return {
+        path: (show(a.get(path, _ABSENT)), show(b.get(path, _ABSENT)))
+        for path in [*a, *(p for p in b if p not in a)]
+        if a.get(path, _ABSENT) != b.get(path, _ABSENT)
+    }
+
+
+_ABSENT = object()
 
 
 def scenario_from_text(text: str, where: str = "<scenario>") -> Scenario:

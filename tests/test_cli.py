@@ -11,11 +11,10 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from frictionlab.cli import register
+from frictionlab.cli import app
 from frictionlab.registry import ALL
 from tests.conftest import CONFIGS
 
-app = register()
 runner = CliRunner()
 PAPER = str(CONFIGS / "paper.yaml")
 SHORT = ["--set", "simulation.duration=2"]
@@ -260,7 +259,7 @@ def test_python_dash_m_and_console_script_agree(tmp_path):
 @pytest.mark.parametrize(
     "args, expected",
     [
-        (["run"], "error: frictionlab run: Missing argument 'scenario'."),
+        (["run"], "error: frictionlab run: Missing argument 'SCENARIO'."),
         (["runn"], "error: frictionlab: No such command 'runn'. Did you mean 'run'?"),
         (["run", PAPER, "--outt", "x.h5"], "error: frictionlab run: No such option: --outt"),
     ],
@@ -437,3 +436,75 @@ def test_csv_edge_cases(tmp_path, text, expected):
     else:  # a line per problem, then what to do
         assert result.exit_code == 2 and "Traceback" not in result.output
         assert expected in result.stderr.splitlines()[0], result.stderr
+
+
+def test_bare_frictionlab_prints_the_help_and_succeeds():
+    done = subprocess.run(
+        [sys.executable, "-m", "frictionlab"], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0 and done.stderr == ""
+    assert "Usage: frictionlab" in done.stdout and "compare" in done.stdout
+
+
+def test_help_versions_and_completion():
+    import frictionlab
+
+    assert invoke("-h").stdout == invoke("--help").stdout != ""
+    short = invoke("run", "-h")
+    assert short.exit_code == 0 and "--set PATH=VALUE" in short.stdout
+    assert "<bool>" not in short.stdout and "<list[str]>" not in short.stdout
+    assert "--skip SECONDS" in invoke("estimate", "-h").stdout
+    assert invoke("--version").stdout.strip() == f"frictionlab {frictionlab.__version__}"
+    done = subprocess.run(
+        [sys.executable, "-m", "frictionlab", "--show-completion", "bash"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "SHELL": "/bin/bash"},
+    )
+    assert done.returncode == 0 and "complete" in done.stdout and "frictionlab" in done.stdout
+
+
+def test_overrides_as_hydra_writes_them(tmp_path):
+    """Bare PATH=VALUE arguments after the scenario are overrides, as --set ones are."""
+    bare = invoke(
+        "run",
+        CONFIGS / "full-state.yaml",
+        "simulation.duration=2",
+        "noise.std=0.001",
+        "--json",
+        "--out",
+        tmp_path / "a.h5",
+    )
+    dashed = invoke(
+        "run",
+        CONFIGS / "full-state.yaml",
+        "--set",
+        "simulation.duration=2",
+        "--set",
+        "noise.std=0.001",
+        "--json",
+        "--out",
+        tmp_path / "b.h5",
+    )
+    assert bare.exit_code == dashed.exit_code == 0, bare.stderr
+    a, b = json.loads(bare.stdout), json.loads(dashed.stdout)
+    assert a["samples"] == 2000 and a["metrics"] == b["metrics"]
+    line = one_error_line(invoke("validate", PAPER, "estimator.gamma"))
+    assert line == "error: --set estimator.gamma: expected dotted.path=value"
+
+
+def test_validate_shows_what_the_overrides_changed():
+    done = invoke("validate", PAPER, "estimator.gamma=1000", "--set", "estimator.k=10")
+    assert done.exit_code == 0, done.stderr
+    assert (
+        "estimator.gamma: 0.5 → 1000.0" in done.stdout and "estimator.k: 1.0 → 10.0" in done.stdout
+    )
+    kalman = invoke("validate", PAPER, "estimator=kalman")
+    assert "estimator.kind: adaptive → kalman" in kalman.stdout
+    assert "estimator.gamma: 0.5 → —" in kalman.stdout  # the adaptive filter's keys are gone
+    resolved = invoke("validate", PAPER, "estimator.gamma=1000", "--yaml")
+    import yaml
+
+    data = yaml.safe_load(resolved.stdout)
+    assert data["estimator"]["gamma"] == 1000.0 and data["plant"]["mass"] == 10.0

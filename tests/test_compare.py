@@ -31,9 +31,8 @@ def direct(preset: str, estimator: dict, **sections) -> Scenario:
 
 
 def cli():
-    from frictionlab.cli import app, register
+    from frictionlab.cli import app
 
-    register()
     return app
 
 

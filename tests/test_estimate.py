@@ -25,9 +25,8 @@ duration: 10.0
 
 
 def cli():
-    from frictionlab.cli import app, register
+    from frictionlab.cli import app
 
-    register()
     return app
 
 

@@ -164,9 +164,14 @@ def test_a_plugin_without_its_update_function_is_one_line(tmp_path):
     text = module.read_text()
     module.write_text(text[: text.index("@njit(cache=True)\ndef update")])
     done = frictionlab(
-        env, "run", str(FULL_STATE), "--set", "estimator.kind=central-lag",
-        "--out", str(tmp_path / "x.h5"),
-    )  # fmt: skip
+        env,
+        "run",
+        str(FULL_STATE),
+        "--set",
+        "estimator.kind=central-lag",
+        "--out",
+        str(tmp_path / "x.h5"),
+    )
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.strip().splitlines() == [
         "error: --set estimator.kind=central-lag: estimator.kind: estimator 'central-lag' cannot "

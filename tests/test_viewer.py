@@ -22,9 +22,8 @@ SHORT = ["--set", "simulation.duration=10", "--set", "output.every=10"]
 def cli():
     from typer.testing import CliRunner
 
-    from frictionlab.cli import app, register
+    from frictionlab.cli import app
 
-    register()
     runner = CliRunner()
     return lambda *args: runner.invoke(app, [str(a) for a in args])
 
@@ -328,8 +327,7 @@ def test_run_without_rerun_options_does_not_import_rerun(tmp_path):
     code = (
         "import sys\n"
         "from typer.testing import CliRunner\n"
-        "from frictionlab.cli import app, register\n"
-        "register()\n"
+        "from frictionlab.cli import app\n"
         f"r = CliRunner().invoke(app, ['run', {str(CONFIGS / 'full-state.yaml')!r}, "
         f"'--set', 'simulation.duration=1', '--out', {str(tmp_path / 'r.h5')!r}, '--quiet'])\n"
         "assert r.exit_code == 0, r.output\n"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 from pydantic import BaseModel
 
-from frictionlab.cli import user_errors
+from frictionlab.cli.app import app, user_errors
 
 
 def parameters(model: type[BaseModel], prefix: str = "") -> list[tuple[str, object, str]]:
@@ -18,31 +18,25 @@ def parameters(model: type[BaseModel], prefix: str = "") -> list[tuple[str, obje
         if isinstance(sub, type) and issubclass(sub, BaseModel):
             rows += parameters(sub, f"{prefix}{name}.")
         else:
-            rows.append(
-                (
-                    prefix + name,
-                    field.get_default(call_default_factory=True),
-                    field.description or "",
-                )
-            )
+            default = field.get_default(call_default_factory=True)
+            rows.append((prefix + name, default, field.description or ""))
     return rows
 
 
-def register(app: typer.Typer) -> None:
-    @app.command("list")
-    @user_errors
-    def list_():
-        """List the registered references, estimators, controllers and integrators."""
-        import frictionlab.scenario  # noqa: F401  (fills the registries)
-        from frictionlab.registry import ALL
+@app.command("list")
+@user_errors
+def list_() -> None:
+    """List the registered references, estimators, controllers and integrators."""
+    import frictionlab.scenario  # noqa: F401  (fills the registries)
+    from frictionlab.registry import ALL
 
-        for what, registry in ALL.items():
-            typer.echo(f"{what}s:")
-            for kind, cls in sorted(registry.items()):
-                typer.echo(f"  {kind:<20} {cls.summary}")
-                for name, default, description in parameters(cls):
-                    typer.echo(f"      {name:<22} = {default!s:<14} {description}")
-            for name, why in registry.broken.items():
-                typer.echo(f"  {name:<20} (plugin failed to load: {why})")
-            for name, why in registry.invalid.items():
-                typer.echo(f"  {name:<20} (cannot be used: {why})")
+    for what, registry in ALL.items():
+        typer.echo(f"{what}s:")
+        for kind, cls in sorted(registry.items()):
+            typer.echo(f"  {kind:<20} {cls.summary}")
+            for name, default, description in parameters(cls):
+                typer.echo(f"      {name:<22} = {default!s:<14} {description}")
+        for name, why in registry.broken.items():
+            typer.echo(f"  {name:<20} (plugin failed to load: {why})")
+        for name, why in registry.invalid.items():
+            typer.echo(f"  {name:<20} (cannot be used: {why})")

@@ -1,29 +1,49 @@
-"""`frictionlab validate`: check a scenario without running it."""
+"""`frictionlab validate`: check a scenario without running it, and show what would run."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
-from frictionlab.cli import user_errors
-from frictionlab.cli.run import SET_HELP
+from frictionlab.cli import options
+from frictionlab.cli.app import app, user_errors
 
 
-def register(app: typer.Typer) -> None:
-    @app.command()
-    @user_errors
-    def validate(
-        scenario: Path = typer.Argument(..., help="Scenario YAML file."),
-        set_: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
-    ):
-        """Validate SCENARIO (and overrides); print what it would run."""
-        from frictionlab.config import load_scenario
+@app.command()
+@user_errors
+def validate(
+    scenario: Annotated[Path, typer.Argument(metavar="SCENARIO", help="Scenario YAML file.")],
+    overrides: options.Overrides = None,
+    set_: options.Set = None,
+    as_yaml: Annotated[
+        bool,
+        typer.Option(
+            "--yaml",
+            help="Print only the resolved scenario, as YAML (every default "
+            "filled in, overrides applied): what a run of it stores.",
+        ),
+    ] = False,
+) -> None:
+    """Validate SCENARIO (and overrides): say what it would run, and what the overrides changed."""
+    from frictionlab.config import load_scenario, scenario_text
 
-        sc = load_scenario(scenario, set_ or [])
-        sim = sc.simulation
-        typer.echo(
-            f"{scenario}: ok: {sc.name}: estimator {sc.estimator.kind_key}, controller "
-            f"{sc.controller.kind_key}, {sim.integrator} x{sim.substeps}, "
-            f"{sim.samples} samples of {sim.sample_time:g} s, noise std {sc.noise.std:g} m"
-        )
+    assignments = options.overrides(overrides, set_)
+    sc = load_scenario(scenario, assignments)
+    if as_yaml:
+        typer.echo(scenario_text(sc), nl=False)
+        return
+    sim = sc.simulation
+    typer.echo(
+        f"{scenario}: ok: {sc.name}: estimator {sc.estimator.kind_key}, controller "
+        f"{sc.controller.kind_key}, {sim.integrator} x{sim.substeps}, "
+        f"{sim.samples} samples of {sim.sample_time:g} s, noise std {sc.noise.std:g} m"
+    )
+    if assignments:
+        from frictionlab.config import differences
+
+        changed = differences(load_scenario(scenario), sc)
+        typer.echo("overrides changed:" if changed else "overrides changed nothing")
+        for path, (before, after) in changed.items():
+            typer.echo(f"  {path}: {before} → {after}")

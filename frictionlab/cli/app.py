@@ -1,0 +1,113 @@
+"""The `frictionlab` Typer app, how every command reports bad input, and the entry point.
+
+Every `UserError` (bad file, bad value, unknown key, unreadable result) becomes one line per
+problem on stderr and exit status 2; a Ctrl-C is one line and exit status 130; a diverged run is a
+result, not an error.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from typing import Annotated
+
+import typer
+
+from frictionlab.errors import UserError
+
+
+def _argument_type(self, ctx):
+    return None if self.metavar else _typer_argument_type(self, ctx)
+
+
+# typer prints an argument's type beside its metavar ("SCENARIO <path>"): the metavar says it
+_typer_argument_type = typer.core.TyperArgument.display_type_rich
+typer.core.TyperArgument.display_type_rich = _argument_type  # type: ignore[method-assign]
+
+app = typer.Typer(
+    no_args_is_help=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: FLOAT and PATH=VALUE, never <bool> or <list[str]>
+    context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
+    help="Friction compensation when only the position is measured: run, inspect and compare the "
+    "Mitsunaga & Matsuo 2008 compensator and the velocity estimators it can use.",
+)
+
+
+def err(message: str) -> None:
+    """One line to stderr (progress, notes, warnings: never results)."""
+    typer.echo(message, err=True)
+
+
+def user_errors(command):
+    """Turn a UserError raised by `command` into its message on stderr and its exit status (2);
+    a Ctrl-C into one line and 130."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except UserError as error:
+            for line in str(error).splitlines():
+                err(f"error: {line}")
+            raise typer.Exit(error.exit_code) from None
+        except KeyboardInterrupt:
+            err("interrupted: files already saved are complete; none is left half-written")
+            raise typer.Exit(130) from None
+
+    return wrapper
+
+
+def _version(value: bool) -> None:
+    if value:
+        import frictionlab
+
+        typer.echo(f"frictionlab {frictionlab.__version__}")
+        raise typer.Exit()
+
+
+@app.callback(invoke_without_command=True)
+def root(
+    ctx: typer.Context,
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Friction compensation when only the position is measured: run, inspect and compare the
+    Mitsunaga & Matsuo 2008 compensator and the velocity estimators it can use."""
+    if ctx.invoked_subcommand is None:  # bare `frictionlab`: the help, and success
+        typer.echo(ctx.get_help())
+        raise typer.Exit()
+
+
+def main() -> int:
+    """The `frictionlab` command; a usage error (a missing argument, an unknown option or
+    command) is one line and exit status 2, as every other bad input is."""
+    import frictionlab.cli  # noqa: F401  (declares the commands)
+
+    try:
+        code = app(prog_name="frictionlab", standalone_mode=False)
+    except typer.Exit as exit_:
+        return exit_.exit_code
+    except typer.Abort:  # Ctrl-C outside a command
+        err("interrupted")
+        return 130
+    except KeyboardInterrupt:
+        err("interrupted")
+        return 130
+    except Exception as error:
+        # click's UsageError (typer vendors click: matched by name, not import)
+        if not any(c.__name__ == "UsageError" for c in type(error).__mro__):
+            raise
+        ctx = getattr(error, "ctx", None)
+        command = ctx.command_path if ctx is not None else "frictionlab"
+        err(f"error: {command}: {error.format_message()} (see {command} --help)")
+        return 2
+    return code if isinstance(code, int) else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
