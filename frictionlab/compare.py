@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -213,7 +213,7 @@ def warm_up(scenarios: Iterable[Scenario], notify: Notify | None = None) -> None
 
 def compare(
     scenario: Scenario,
-    variants: list[str | Variant],
+    specs: Sequence[str | Variant],
     *,
     folder: str | Path | None = None,
     seeds: int = 1,
@@ -224,7 +224,7 @@ def compare(
 ) -> Comparison:
     """Run `scenario` once per variant (and seed) in worker processes; one results file per run.
 
-    `variants`: `KIND[:key=value,…]` specs or `Variant`s. `folder`: where the files go (default
+    `specs`: `KIND[:key=value,…]` strings or `Variant`s. `folder`: where the files go (default
     `default_folder`). `workers`: processes (default min(runs, cpu count); 1 runs here, in this
     process). `on_run(result)` is called in this process as each run finishes (any order); the
     returned `Comparison` lists every run in variant order with its results file's path.
@@ -234,7 +234,7 @@ def compare(
 
     if workers is not None and workers < 1:
         raise UserError(f"--workers must be >= 1 (got {workers})")
-    variants = parse_variants(list(variants))
+    variants = parse_variants(specs)
     seed_values = seed_list(scenario, seeds)
     folder = Path(folder) if folder is not None else default_folder(scenario.name)
     todo = plan(scenario, variants, seed_values, folder)

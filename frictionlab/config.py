@@ -202,7 +202,7 @@ def _has(container: dict | list, key) -> bool:
     return isinstance(key, int) and 0 <= key < len(container)
 
 
-def _describe(err: dict, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
+def _describe(err: Any, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     """A readable (loc, message) for one pydantic error."""
     loc, kind, ctx, got = tuple(err["loc"]), err["type"], err.get("ctx", {}), err.get("input")
     bounds = {

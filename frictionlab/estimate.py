@@ -16,6 +16,7 @@ late. NaN where there is no ground truth, the estimate is not finite, or the bes
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -132,7 +133,7 @@ def metrics(
 
 def estimate(
     source: Source,
-    variants: list[str | Variant],
+    specs: Sequence[str | Variant],
     *,
     skip: float | None = None,
     max_lag: float | None = None,
@@ -140,7 +141,7 @@ def estimate(
     """Run every variant open loop over `source` and score it against the ground truth."""
     from frictionlab.openloop import run_open_loop
 
-    variants = parse_variants(list(variants))
+    variants = parse_variants(specs)
     ts, n = source.sample_time, source.time.size
     duration = n * ts
     skip = SKIP_FRACTION * duration if skip is None else skip

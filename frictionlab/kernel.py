@@ -169,6 +169,8 @@ def load_generated(name: str, text: str) -> ModuleType:
             "write"
         ) from None
     spec = importlib.util.spec_from_file_location(f"frictionlab_kernels.{name}", path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot import the generated kernel {path}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)

@@ -66,7 +66,7 @@ def contract_problem(cls: Any) -> str | None:
         if not callable(python):
             problems.append(f"{function} is not a function; expected {wanted}")
             continue
-        if not numba.config.DISABLE_JIT and not hasattr(fn, "py_func"):
+        if not getattr(numba.config, "DISABLE_JIT", False) and not hasattr(fn, "py_func"):
             problems.append(f"{function} is not compiled: decorate it with @numba.njit(cache=True)")
             continue
         try:
@@ -115,7 +115,7 @@ class Registry(Generic[T]):
 
     def _ready(self) -> None:
         """Load the plugins (once) and check the blocks registered since the last use."""
-        if not self._plugins_loaded:
+        if not self._plugins_loaded and self.entry_point_group is not None:
             self._plugins_loaded = True
             for ep in metadata.entry_points(group=self.entry_point_group):
                 # A broken plugin must not break the commands that do not use it: remember why,

@@ -98,7 +98,7 @@ class Run:
             "output": str(self.path) if self.path else None,
         }
 
-    def to_xarray(self):
+    def to_xarray(self) -> Any:
         """The signals as an `xarray.Dataset` on the dimension `time` [s] (and each 2-D signal's
         axis, e.g. `basis`, the fuzzy centres of `weights`); units and descriptions in each
         variable's attrs; status, metrics and the scenario in the Dataset's attrs."""
@@ -106,7 +106,7 @@ class Run:
 
         time = self.signals["time"]
         coords: dict[str, Any] = {"time": ("time", time, {"units": "s"})}
-        variables = {}
+        variables: dict[str, Any] = {}
         for name, values in self.signals.items():
             if name == "time":
                 continue
@@ -120,16 +120,16 @@ class Run:
                 variables[name] = (("time", s.axis_name), values, attrs)
             else:
                 variables[name] = (("time",), values, attrs)
-        attrs = {
+        info: dict[str, Any] = {
             "status": self.status,
             "diverged_at": self.diverged_at,
             "samples": self.samples,
             "scenario": self.scenario_text,
             **{f"metric_{k}": v for k, v in self.metrics.items()},
         }
-        return xr.Dataset(variables, coords=coords, attrs=attrs)
+        return xr.Dataset(variables, coords=coords, attrs=info)
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """The signals as a `pandas.DataFrame` indexed by time [s]; a 2-D signal gives one column
         per entry of its axis, `weights[0]`, `weights[1]`, …"""
         import pandas as pd

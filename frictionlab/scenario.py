@@ -9,46 +9,47 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import Field, PlainValidator, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
+from pydantic_core import core_schema
 
 from frictionlab import controllers, estimators, integrators, record, references  # noqa: F401  (registries)
-from frictionlab.component import Component, Section
+from frictionlab.component import Component, Controller, Estimator, Reference, Section
 from frictionlab.errors import UserError
 from frictionlab.record import Layout
 from frictionlab.registry import CONTROLLERS, ESTIMATORS, INTEGRATORS, REFERENCES, Registry
 
 
 class KindOf:
-    """Marks a field whose model is chosen from `registry` by the section's `kind` key."""
+    """The type of a section chosen from `registry` by its `kind` key (the `default` kind when
+    it has none): `estimator: Annotated[Estimator, KindOf(ESTIMATORS, "adaptive")]`. A newly
+    registered block is a valid section with no edit here."""
 
     def __init__(self, registry: Registry, default: str):
         self.registry, self.default = registry, default
 
     def model_for(self, data: Any) -> type[Component] | None:
+        """The model of the section `data`, or None when its kind is not registered."""
         kind = data.get("kind", self.default) if isinstance(data, dict) else self.default
         kind = "true" if kind is True else kind
         return self.registry.get(kind) if kind in self.registry else None
 
-
-def by_kind(registry: Registry, default: str):
-    """A field type whose model is picked from `registry` by the section's `kind` key."""
-
-    def validate(value: Any) -> Component:
+    def validate(self, value: Any) -> Component:
         if isinstance(value, Component):
             return value
         if not isinstance(value, dict):
             raise ValueError(f"expected a mapping with a 'kind' key (got {value!r})")
-        kind = value.get("kind", default)
+        kind = value.get("kind", self.default)
         if kind is True:  # YAML reads an unquoted `true` as a boolean; the only key it can mean
             kind = "true"
             value = {**value, "kind": kind}
         try:
-            model = registry.get(kind)
+            model = self.registry.get(kind)
         except UserError as err:
             raise ValueError(f"kind: {err}") from None
         return model.model_validate(value)
 
-    return Annotated[Any, PlainValidator(validate), KindOf(registry, default)]
+    def __get_pydantic_core_schema__(self, source: Any, handler: Any) -> core_schema.CoreSchema:
+        return core_schema.no_info_plain_validator_function(self.validate)
 
 
 class Friction(Section):
@@ -156,11 +157,13 @@ class Scenario(Section):
     )
     description: str = ""
     plant: Plant = Plant()
-    reference: by_kind(REFERENCES, "sine") = Field(default_factory=lambda: REFERENCES.get("sine")())
-    controller: by_kind(CONTROLLERS, "adaptive-lugre") = Field(
+    reference: Annotated[Reference, KindOf(REFERENCES, "sine")] = Field(
+        default_factory=lambda: REFERENCES.get("sine")()
+    )
+    controller: Annotated[Controller, KindOf(CONTROLLERS, "adaptive-lugre")] = Field(
         default_factory=lambda: CONTROLLERS.get("adaptive-lugre")()
     )
-    estimator: by_kind(ESTIMATORS, "adaptive") = Field(
+    estimator: Annotated[Estimator, KindOf(ESTIMATORS, "adaptive")] = Field(
         default_factory=lambda: ESTIMATORS.get("adaptive")()
     )
     noise: Noise = Noise()

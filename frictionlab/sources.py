@@ -207,7 +207,7 @@ def _csv_source(
                         f"{', '.join(header)}); choose one with --{what}-column"
                     )
                 cols[what] = header.index(name)
-            values = {what: [] for what in cols}
+            values: dict[str, list[float]] = {what: [] for what in cols}
             lines = []
             for row in reader:
                 if not any(cell.strip() for cell in row):

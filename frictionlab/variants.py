@@ -13,6 +13,7 @@ Errors are `UserError`s that name the option, e.g.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -109,7 +110,7 @@ def parse_variant(spec: str) -> Variant:
     return Variant(kind, dict(sorted(params.items())))  # canonical: k=1,gamma=2 is gamma=2,k=1
 
 
-def parse_variants(specs: list[str] | tuple[str, ...]) -> list[Variant]:
+def parse_variants(specs: Sequence[str | Variant]) -> list[Variant]:
     """Parse every spec; two specs that mean the same variant are an error."""
     if not specs:
         from frictionlab.registry import ESTIMATORS

@@ -239,6 +239,7 @@ def test_validate_says_what_it_would_run():
     assert result.exit_code == 0 and "ok" in result.stdout and "300000 samples" in result.stdout
 
 
+@pytest.mark.slow  # starts processes
 def test_python_dash_m_and_console_script_agree(tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "frictionlab", "validate", PAPER],
@@ -256,6 +257,7 @@ def test_python_dash_m_and_console_script_agree(tmp_path):
     assert bad.stderr.strip() == f"error: {tmp_path / 'x.yaml'}: no such scenario file"
 
 
+@pytest.mark.slow  # starts processes
 @pytest.mark.parametrize(
     "args, expected",
     [
@@ -438,6 +440,7 @@ def test_csv_edge_cases(tmp_path, text, expected):
         assert expected in result.stderr.splitlines()[0], result.stderr
 
 
+@pytest.mark.slow  # starts processes
 def test_bare_frictionlab_prints_the_help_and_succeeds():
     done = subprocess.run(
         [sys.executable, "-m", "frictionlab"], capture_output=True, text=True, timeout=120
@@ -446,6 +449,7 @@ def test_bare_frictionlab_prints_the_help_and_succeeds():
     assert "Usage: frictionlab" in done.stdout and "compare" in done.stdout
 
 
+@pytest.mark.slow  # starts processes
 def test_help_versions_and_completion():
     import frictionlab
 

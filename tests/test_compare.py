@@ -36,6 +36,7 @@ def cli():
     return app
 
 
+@pytest.mark.slow  # starts processes
 def test_variants_run_in_parallel_and_match_a_direct_simulation(tmp_path):
     sc = load_scenario(CONFIGS / "paper.yaml", SHORT)
     seen = []
@@ -74,6 +75,7 @@ def test_variants_run_in_parallel_and_match_a_direct_simulation(tmp_path):
         assert saved.scenario.estimator == expected.scenario.estimator
 
 
+@pytest.mark.slow  # starts processes
 def test_seeds_give_different_noise_and_aggregate_right(tmp_path):
     sc = load_scenario(CONFIGS / "paper-noisy.yaml", SHORT)
     result = compare(

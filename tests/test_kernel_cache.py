@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.conftest import ROOT
 
 PROBE = r"""
@@ -24,6 +26,8 @@ print(json.dumps({"cached_before": cached, "jit": stats is not None,
                   "misses": sum(stats.cache_misses.values()) if stats else 0,
                   "rms": run.metrics["rms_error"]}))
 """
+
+pytestmark = pytest.mark.slow  # every test here starts processes
 
 
 def probe(tmp_path: Path, env_extra: dict | None = None) -> dict:

@@ -19,6 +19,8 @@ HERE = Path(__file__).resolve().parent
 PLUGIN = HERE / "plugin_pkg"
 FULL_STATE = HERE.parent / "configs" / "full-state.yaml"
 
+pytestmark = pytest.mark.slow  # every test here starts processes
+
 
 def fake_install(tmp: Path, entry_points: dict[str, str] | None = None) -> dict[str, str]:
     """The environment of a process that sees the plugin as installed; `entry_points` default to

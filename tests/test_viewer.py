@@ -323,6 +323,7 @@ def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypat
     check_matches(entities, static, run, "paper-adaptive", "paper adaptive")
 
 
+@pytest.mark.slow  # starts processes
 def test_run_without_rerun_options_does_not_import_rerun(tmp_path):
     code = (
         "import sys\n"

@@ -104,7 +104,8 @@ def main() -> int:
             raise
         ctx = getattr(error, "ctx", None)
         command = ctx.command_path if ctx is not None else "frictionlab"
-        err(f"error: {command}: {error.format_message()} (see {command} --help)")
+        message = error.format_message()  # type: ignore[attr-defined]
+        err(f"error: {command}: {message} (see {command} --help)")
         return 2
     return code if isinstance(code, int) else 0
 

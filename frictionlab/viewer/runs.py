@@ -252,7 +252,7 @@ class Live:
             ),
             keep=keep,
         )
-        self.sent = None  # rows sent so far (None: not even the text)
+        self.sent: int | None = None  # rows sent so far (None: not even the text)
         viewer = self.stream.viewer is not None
         self.on_chunk = self if viewer else None
         self.chunk_seconds = LIVE_CHUNK_SECONDS if viewer else None

@@ -9,6 +9,7 @@ import sys
 import time
 import uuid
 from pathlib import Path
+from typing import Any
 from urllib.parse import urlsplit
 
 from frictionlab.errors import UserError
@@ -185,7 +186,9 @@ class Stream:
         self.notify, self.flushed = notify, time.perf_counter()
         rr = rerun()
         rid = str(uuid.uuid4())
-        self.viewer = self.file = self.file_error = None
+        self.viewer: Any = None
+        self.file: Any = None
+        self.file_error: Exception | None = None
         if url is not None:
             self.viewer = rr.RecordingStream("frictionlab", recording_id=rid)
             if spawn:
@@ -278,6 +281,7 @@ class Stream:
                 self.file.disconnect()
                 if self.file_error is not None:
                     raise self.file_error
+                assert self.rrd is not None  # a file stream is opened for an .rrd only
                 os.replace(self.part, self.rrd)
             except Exception as err:
                 self.part.unlink(missing_ok=True)
