@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=schema/scenario.schema.json
 # The paper's noisy example (configs/paper-noisy.yaml: Mitsunaga & Matsuo 2008, Sec. 4.3, additive
 # N(0, 10⁻⁴) on the measured position, read as std 0.01 m, docs/model.md §5), set up to compare velocity
 # estimators. Plant, reference, controller and noise are the paper's; only the estimator differs.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=schema/scenario.schema.json
 # The paper's example (Mitsunaga & Matsuo 2008, Sec. 4.3) with the true velocity: the full-state
 # compensator of Canudas de Wit et al. that the paper starts from (Sec. 4.1). The yardstick for the
 # position-only loop; docs/simulation.md gives its known answer (rms_error 0.0731129).

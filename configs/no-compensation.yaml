@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=schema/scenario.schema.json
 # The baseline: the paper's plant, reference and PD gains (Sec. 4.3) with the friction left
 # uncompensated and the true velocity, to show what compensation buys. docs/simulation.md: rms_error 0.974035.
 # Every number below is printed in the paper unless a comment says otherwise.

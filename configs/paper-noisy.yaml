@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=schema/scenario.schema.json
 # The example of Mitsunaga & Matsuo 2008, Sec. 4.3, with the noisy measurement of the paper's right-hand
 # figures: additive N(0, 10⁻⁴) on the measured position, read as std 0.01 m (docs/model.md §5).
 # Every number below is printed in the paper unless a comment says otherwise.

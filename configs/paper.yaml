@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=schema/scenario.schema.json
 # The example of Mitsunaga & Matsuo 2008, Sec. 4.3, noise-free, as read in docs/model.md.
 # Every number below is printed in the paper unless a comment says otherwise.
 name: paper

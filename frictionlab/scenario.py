@@ -51,6 +51,17 @@ class KindOf:
     def __get_pydantic_core_schema__(self, source: Any, handler: Any) -> core_schema.CoreSchema:
         return core_schema.no_info_plain_validator_function(self.validate)
 
+    def __get_pydantic_json_schema__(self, schema: Any, handler: Any) -> dict[str, Any]:
+        """Any of the registered kinds (plugins included) when the schema is made; a kind other
+        than the default must be named (`kind` is required in its branch)."""
+        branches = []
+        for kind, model in sorted(self.registry.items()):
+            branch = handler(model.__pydantic_core_schema__)
+            if kind != self.default:
+                branch = {"allOf": [branch], "required": ["kind"]}
+            branches.append(branch)
+        return {"anyOf": branches}
+
 
 class Friction(Section):
     """LuGre parameters of the contact (Canudas de Wit et al. 1995)."""
@@ -110,7 +121,11 @@ def sample_ratio(duration: float, sample_time: float) -> float:
 class Simulation(Section):
     duration: float = Field(300.0, gt=0, le=1e9, description="horizon [s]")
     sample_time: float = Field(0.001, gt=0, description="controller sample time Ts [s]")
-    integrator: str = Field("rk4", description="plant integrator (registry key)")
+    integrator: str = Field(
+        "rk4",
+        description="plant integrator (registry key)",
+        json_schema_extra=lambda schema: schema.update(enum=sorted(INTEGRATORS)),
+    )
     substeps: int = Field(1, ge=1, le=10_000, description="plant steps per sample")
     divergence_limit: float = Field(1.0e6, gt=0, description="|y| beyond this stops the run [m]")
 

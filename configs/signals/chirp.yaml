@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/signal.schema.json
 # A linear chirp for `frictionlab estimate`: y = A sin(2π (f0 t + (f1 − f0) t² / (2T))), T = duration;
 # its analytic derivative A · 2π (f0 + (f1 − f0) t/T) · cos(…) is the ground truth. The frequency
 # sweeps the band the paper's loop lives in (0.01 Hz reference, velocities up to ~0.2 m/s) and well

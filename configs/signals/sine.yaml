@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/signal.schema.json
 # A sine position record for `frictionlab estimate`: y = A sin(2π f t) + offset, its analytic
 # derivative A 2π f cos(2π f t) is the ground truth. Noise-free: what is left is each estimator's
 # own discretisation error and lag (finite difference: half a sample late, error ≈ Ts/2 · |y''|).

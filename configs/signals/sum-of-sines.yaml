@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schema/signal.schema.json
 # A sum of sines for `frictionlab estimate`: y = Σ A_i sin(2π f_i t + φ_i) + offset, the analytic
 # derivative as ground truth. The first term is the paper's reference (3 m at 0.01 Hz, Sec. 4.3); the
 # others add the faster motion a real axis sees, so the lag is scored over several frequencies.
