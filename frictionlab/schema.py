@@ -58,7 +58,9 @@ def write(folder: str | Path, force: bool = True) -> list[Path]:
     for which, name in FILES.items():
         content = text(which)
         path = Path(folder) / name
-        paths.append(write_atomically(path, lambda tmp, c=content: tmp.write_text(c), force, "schema"))
+        paths.append(
+            write_atomically(path, lambda tmp, c=content: tmp.write_text(c), force, "schema")
+        )
     return paths
 
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.errors import UserError
+from frictionlab.noise_level import estimate_noise_std
 
 RTOL = 1e-3  # a time step off the median by more than this fraction is irregular
 MAX_LISTED = 8  # problems listed before "… and N more"
@@ -237,8 +238,19 @@ def _csv_source(
     t, y = np.array(values["time"]), np.array(values["position"])
     v = np.array(values["velocity"]) if "velocity" in values else None
     ts, notes = _check(str(path), t, y, v, lambda i: lines[i], "line", allow_irregular)
-    base = {"simulation": {"sample_time": ts, "duration": t.size * ts}}
-    return Source("csv", path, path.stem, t, y, v, ts, "", 0.0, base, notes)
+    # a log carries no noise level: estimate it, for the estimators that need one (kalman's r)
+    std, how = estimate_noise_std(y)
+    if not math.isfinite(std):
+        std, how = 0.0, how + "; taken as 0"
+    notes.append(
+        f"measurement noise std estimated from the record: {std:.3g} m ({how}); "
+        "estimators that need a noise level and are given none use it"
+    )
+    base = {
+        "simulation": {"sample_time": ts, "duration": t.size * ts},
+        "noise": {"std": std, "seed": 1},
+    }
+    return Source("csv", path, path.stem, t, y, v, ts, "", std, base, notes)
 
 
 def load_source(

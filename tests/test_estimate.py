@@ -291,3 +291,22 @@ def test_cli_bad_estimator_is_one_line(tmp_path):
 def test_signal_presets_are_valid(preset):
     src = load_source(preset)
     assert src.time.size > 1000 and src.velocity is not None
+
+
+def test_a_csv_without_noise_level_gets_one_estimated_from_the_record(tmp_path):
+    """A log carries no noise level: it is estimated (and said), and the Kalman filter uses it,
+    as it would the same value given by hand; with the 1e-10 m² floor it did far worse."""
+    sigma = 0.01
+    spec = load_source(write(tmp_path, "n.yaml", SINE + f"noise: {{std: {sigma}, seed: 7}}\n"))
+    src = load_source(
+        _csv(tmp_path / "n.csv", spec.time, spec.position, spec.velocity),
+        velocity_column="velocity",
+    )
+    assert src.noise_std == pytest.approx(sigma, rel=0.05)
+    assert any("noise std estimated from the record" in note for note in src.notes)
+    q = "kalman:process_noise=1"
+    auto = estimate(src, [q]).estimates[0]
+    given = estimate(src, [f"{q},measurement_noise={src.noise_std**2!r}"]).estimates[0]
+    floor = estimate(src, [f"{q},measurement_noise=1.0e-10"]).estimates[0]
+    np.testing.assert_array_equal(auto.vhat, given.vhat)
+    assert auto.metrics["rms_error"] < 0.2 * floor.metrics["rms_error"]
