@@ -118,13 +118,17 @@ def sample_ratio(duration: float, sample_time: float) -> float:
     return ratio
 
 
+def _registered_integrators(schema: dict[str, Any]) -> None:
+    schema["enum"] = sorted(INTEGRATORS)  # the JSON Schema lists the keys known when it is made
+
+
 class Simulation(Section):
     duration: float = Field(300.0, gt=0, le=1e9, description="horizon [s]")
     sample_time: float = Field(0.001, gt=0, description="controller sample time Ts [s]")
     integrator: str = Field(
         "rk4",
         description="plant integrator (registry key)",
-        json_schema_extra=lambda schema: schema.update(enum=sorted(INTEGRATORS)),
+        json_schema_extra=_registered_integrators,
     )
     substeps: int = Field(1, ge=1, le=10_000, description="plant steps per sample")
     divergence_limit: float = Field(1.0e6, gt=0, description="|y| beyond this stops the run [m]")

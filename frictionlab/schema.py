@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Union
 
 from pydantic import Field, TypeAdapter
 
@@ -31,19 +31,13 @@ def signal_schema() -> dict[str, Any]:
     """The JSON Schema of a signal spec (the records `frictionlab estimate` runs on), by kind."""
     from frictionlab.signals import SIGNALS
 
-    models = tuple(SIGNALS.values())
-    spec = Annotated[models[0] if len(models) == 1 else _union(models), Field(discriminator="kind")]
+    union: Any = Union[tuple(SIGNALS.values())]  # noqa: UP007  (the kinds, a tuple at run time)
+    spec: Any = Annotated[union, Field(discriminator="kind")]
     schema = TypeAdapter(spec).json_schema()
     for definition in schema.get("$defs", {}).values():  # a signal names its kind, always
         if "kind" in definition.get("properties", {}):
             definition["required"] = sorted({*definition.get("required", []), "kind"})
     return {"$schema": DRAFT, "title": "frictionlab signal spec", **schema}
-
-
-def _union(models: tuple[type, ...]) -> Any:
-    from typing import Union
-
-    return Union[models]  # noqa: UP007  (a tuple of classes made at run time)
 
 
 def _without_title(schema: dict[str, Any]) -> dict[str, Any]:
@@ -56,12 +50,16 @@ def write(folder: str | Path, force: bool = True) -> list[Path]:
 
     paths = []
     for which, name in FILES.items():
-        content = text(which)
         path = Path(folder) / name
-        paths.append(
-            write_atomically(path, lambda tmp, c=content: tmp.write_text(c), force, "schema")
-        )
+        paths.append(write_atomically(path, _writer(text(which)), force, "schema"))
     return paths
+
+
+def _writer(content: str):
+    def write(tmp: Path) -> None:
+        tmp.write_text(content, encoding="utf-8")
+
+    return write
 
 
 def text(which: str) -> str:
