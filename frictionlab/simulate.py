@@ -47,7 +47,11 @@ def load_kernel(scenario: Scenario, notify: Notify | None = None):
     """The compiled `simulate` for the scenario's blocks; `notify` hears of a first-time compile."""
     module = kernel.kernel_module(*kernel_key(scenario))
     if notify is not None and not kernel.is_cached(module):
-        notify("compiling the simulation kernel (first run only)…")
+        notify(
+            "compiling the simulation kernel (first run only) for estimator "
+            f"{scenario.estimator.kind_key}, controller {scenario.controller.kind_key}, reference "
+            f"{scenario.reference.kind_key}, integrator {scenario.simulation.integrator}…"
+        )
     return module.simulate
 
 

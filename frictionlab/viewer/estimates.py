@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from frictionlab.formatting import number
 from frictionlab.viewer._sdk import rerun
 from frictionlab.viewer.layout import MAX_SECONDS, log_signals
 from frictionlab.viewer.stream import Stream
@@ -74,8 +75,8 @@ def estimation_markdown(result) -> str:
     for e in result.estimates:
         m = e.metrics
         lines.append(
-            f"| {e.variant.label} | {m['rms_error']:.4g} | {m['max_error']:.4g} | "
-            f"{m['lag']:.4g} | {'' if e.not_finite_from is None else f'{e.not_finite_from:g}'} |"
+            f"| {e.variant.label} | {number(m['rms_error'])} | {number(m['max_error'])} | "
+            f"{number(m['lag'])} | {'' if e.not_finite_from is None else f'{e.not_finite_from:g}'} |"
         )
     if src.text:
         lines += ["", "## source", "", "```yaml", src.text.rstrip(), "```"]

@@ -8,6 +8,7 @@ part ("paper-adaptive-2").
 
 from __future__ import annotations
 
+from frictionlab.formatting import number
 from frictionlab.viewer._sdk import rerun
 from frictionlab.viewer.layout import log_signals
 from frictionlab.viewer.stream import Stream
@@ -72,7 +73,9 @@ def markdown(run, label: str) -> str:
         lines += [f"**results:** `{run.path}`", ""]
     if run.metrics:
         lines += ["| metric | value | unit |", "|---|---:|---|"]
-        lines += [f"| {k} | {v:.6g} | {UNITS.get(k, '')} |" for k, v in run.metrics.items()]
+        lines += [
+            f"| {k} | {number(v, '.6g')} | {UNITS.get(k, '')} |" for k, v in run.metrics.items()
+        ]
     lines += ["", "## scenario", "", "```yaml", run.scenario_text.rstrip(), "```"]
     return "\n".join(lines)
 
