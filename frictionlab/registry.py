@@ -21,8 +21,9 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
+import pkgutil
 import typing
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from importlib import metadata
 from typing import Any, Generic, TypeVar
 
@@ -76,6 +77,13 @@ def contract_problem(cls: Any) -> str | None:
         if count != len(params):
             problems.append(f"{function} takes {count} argument(s); expected {wanted}")
     return "; ".join(problems) or None
+
+
+def import_modules(package: str, path: Iterable[str]) -> None:
+    """Import every module of the block package `package` (its `__path__`): a module there
+    registers its blocks on import, so a new block is one new file and no list to edit."""
+    for module in pkgutil.iter_modules(path):
+        importlib.import_module(f"{package}.{module.name}")
 
 
 class Registry(Generic[T]):

@@ -126,3 +126,26 @@ def test_blocks_signals_are_distinct_from_the_core():
     names = [s.name for s in sc.layout().signals]
     assert len(names) == len(set(names))
     assert np.sum([s.width for s in sc.layout().signals]) == sc.layout().width
+
+
+def test_a_block_package_imports_every_module_in_it(tmp_path, monkeypatch):
+    """A new block is one new file: the package's modules are imported (and so registered)."""
+    from frictionlab.registry import import_modules
+
+    package = tmp_path / "blocks_pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    for name in ("one", "two"):
+        (package / f"{name}.py").write_text(f"import builtins\nbuiltins.SEEN_{name.upper()} = 1\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import builtins
+
+    import blocks_pkg
+
+    import_modules("blocks_pkg", blocks_pkg.__path__)
+    try:
+        assert builtins.SEEN_ONE == builtins.SEEN_TWO == 1
+    finally:
+        for name in ("blocks_pkg", "blocks_pkg.one", "blocks_pkg.two"):
+            sys.modules.pop(name, None)
+        del builtins.SEEN_ONE, builtins.SEEN_TWO

@@ -7,12 +7,6 @@ dirty-derivative, kalman), and high-gain, integrated exactly over the held sampl
 lists them all and says how to write one.
 """
 
-from frictionlab.estimators import (  # noqa: F401  (registers them)
-    adaptive,
-    dirty_derivative,
-    finite_difference,
-    high_gain,
-    kalman,
-    levant,
-    true,
-)
+from frictionlab.registry import import_modules
+
+import_modules(__name__, __path__)  # each module registers its blocks
