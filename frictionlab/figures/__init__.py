@@ -1,0 +1,17 @@
+"""Figures of runs and estimates with matplotlib, headless (the Agg canvas, never a display).
+
+    >>> from frictionlab.figures import run_figure, save_figure
+    >>> fig = run_figure([frictionlab.load_run("runs/a.h5"), frictionlab.load_run("runs/b.h5")])
+    >>> save_figure(fig, "a-vs-b.png")
+
+`run_figure` (frictionlab.figures.runs) draws the paper's figures, one column per run;
+`estimation_figure` (frictionlab.figures.estimates) an estimate file's estimates and errors;
+`plot_files` is what `frictionlab plot` does. Long signals are drawn as their min/max per pixel
+column (frictionlab.figures.decimate), and the figure says so.
+"""
+
+from frictionlab.figures.estimates import estimation_figure
+from frictionlab.figures.files import parse_window, plot_files, save_figure
+from frictionlab.figures.runs import run_figure
+
+__all__ = ["estimation_figure", "parse_window", "plot_files", "run_figure", "save_figure"]

@@ -1,0 +1,156 @@
+"""From files to figure files: what `frictionlab plot` does, for a notebook as well.
+
+A run file gives the run figure (several run files: one figure, a column each), an estimate file
+the estimate figure; the kind of file is its `format` attribute (frictionlab.hdf5). Figures are
+written atomically (frictionlab.files) as PNG, PDF or SVG, without a creation date, so the same
+files give the same figure bytes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+from frictionlab.errors import UserError
+from frictionlab.figures.style import DPI
+
+FORMATS = ("png", "pdf", "svg")
+NAME_BYTES = 200  # a figure named after its runs' files, shortened beyond this
+SWEEP_PREFIX = "frictionlab-sweep"
+
+
+def parse_window(text: str | None) -> tuple[float, float] | None:
+    """`T0:T1` [s] → (t0, t1); either side may be empty (from the start, to the end)."""
+    if text is None:
+        return None
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise UserError(f"--window {text}: expected T0:T1 in seconds, e.g. 0:100 or 250:")
+    try:
+        t0 = float(parts[0]) if parts[0].strip() else -math.inf
+        t1 = float(parts[1]) if parts[1].strip() else math.inf
+    except ValueError:
+        raise UserError(f"--window {text}: expected T0:T1 in seconds, e.g. 0:100 or 250:") from None
+    if math.isnan(t0) or math.isnan(t1) or not t0 < t1:
+        raise UserError(f"--window {text}: T0 must be a number below T1")
+    return t0, t1
+
+
+def check_format(fmt: str) -> str:
+    fmt = fmt.lower()
+    if fmt not in FORMATS:
+        raise UserError(f"--format {fmt}: expected one of {', '.join(FORMATS)}")
+    return fmt
+
+
+def figure_name(paths: Sequence[Path], fmt: str) -> str:
+    """`<stem>.<fmt>`, or `<stem1>+<stem2>….<fmt>` for several files (shortened with a hash
+    when that name would be long)."""
+    name = "+".join(p.stem for p in paths)
+    if len(name.encode()) > NAME_BYTES:
+        digest = hashlib.sha256(name.encode()).hexdigest()[:8]
+        name = f"{paths[0].stem[:100]}+{len(paths) - 1}-more-{digest}"
+    return f"{name}.{fmt}"
+
+
+def save_figure(
+    fig: Figure, path: str | Path, fmt: str | None = None, force: bool = False, dpi: int = DPI
+) -> Path:
+    """Write `fig` to `path` (format from `fmt` or the suffix), atomically; an existing file is
+    replaced only with `force`."""
+    from frictionlab import __version__
+    from frictionlab.files import write_atomically
+
+    path = Path(path)
+    fmt = check_format(fmt or path.suffix.lstrip(".") or "png")
+    creator = f"frictionlab {__version__}"
+    metadata = {"Software": creator} if fmt == "png" else {"Creator": creator, "Date": None}
+    return write_atomically(
+        path,
+        lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata),
+        force,
+        what="figure",
+    )
+
+
+def file_kind(path: Path) -> str:
+    """ "run", "estimate" or "sweep", by the file's format attribute; anything else (no such
+    file, a folder, not HDF5, another format) is a one-line UserError."""
+    from frictionlab.estimate_file import FORMAT as ESTIMATE
+    from frictionlab.hdf5 import file_format
+    from frictionlab.results import FORMAT as RUN
+
+    what = "a results, estimate or sweep file of frictionlab"
+    if not path.exists():
+        raise UserError(f"{path}: no such file (expected {what})")
+    if path.is_dir():
+        raise UserError(f"{path}: is a directory, not {what}")
+    found = file_format(path)
+    if found == RUN:
+        return "run"
+    if found == ESTIMATE:
+        return "estimate"
+    if found is not None and found.startswith(SWEEP_PREFIX):
+        return "sweep"
+    if found is None:
+        raise UserError(f"{path}: not {what} (not HDF5, or no format attribute)")
+    raise UserError(f"{path}: its format {found!r} is not {what}")
+
+
+def plot_files(
+    paths: Sequence[str | Path],
+    out: str | Path | None = None,
+    *,
+    fmt: str = "png",
+    window: tuple[float, float] | None = None,
+    force: bool = False,
+    dpi: int = DPI,
+) -> Path:
+    """Draw the figure of `paths` (run files side by side, or one estimate file) over `window`
+    and save it in the folder `out` (default: the first file's), named after the files; the
+    figure's path."""
+    from frictionlab.files import check_writable
+
+    files = [Path(p) for p in paths]
+    if not files:
+        raise UserError("no file to plot")
+    fmt = check_format(fmt)
+    if not 10 <= dpi <= 1200:
+        raise UserError(f"--dpi must be between 10 and 1200 (got {dpi})")
+    kinds = [file_kind(p) for p in files]
+    folder = Path(out) if out is not None else files[0].parent
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"--out {folder}: is a file; give a folder for the figures")
+    target = folder / figure_name(files, fmt)
+    if "sweep" in kinds:
+        raise UserError(
+            f"{files[kinds.index('sweep')]}: sweep maps need the sweep engine's files, which "
+            "this frictionlab does not plot yet; plot its runs or estimates"
+        )
+    if "estimate" in kinds and len(files) > 1:
+        raise UserError(
+            f"{files[kinds.index('estimate')]}: an estimate file is plotted alone, not with others"
+        )
+    check_writable(target, force, what="figure")  # before any drawing
+    fig = draw_files(files, kinds, window, dpi)
+    return save_figure(fig, target, fmt, force, dpi)
+
+
+def draw_files(
+    paths: Sequence[Path], kinds: Sequence[str], window: tuple[float, float] | None, dpi: int
+) -> Figure:
+    """The figure of run files (side by side) or of one estimate file."""
+    if kinds[0] == "estimate":
+        from frictionlab.estimate_file import load_estimation
+        from frictionlab.figures.estimates import estimation_figure
+
+        return estimation_figure(load_estimation(paths[0]), window, str(paths[0]), dpi)
+    from frictionlab.figures.runs import run_figure
+    from frictionlab.results import load_run
+
+    runs = [load_run(p) for p in paths]
+    return run_figure(runs, window, [str(p) for p in paths], dpi)
