@@ -4,7 +4,7 @@
 command on it. `main` is the console entry point.
 """
 
-from frictionlab.cli import compare, estimate, listing, run, show, validate, view  # noqa: F401
+from frictionlab.cli import compare, estimate, listing, plot, run, show, validate, view  # noqa: F401
 from frictionlab.cli.app import app, main
 
 __all__ = ["app", "main"]

@@ -1,0 +1,50 @@
+"""`frictionlab plot`: the paper's figures from results files, or an estimate file's figure."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from frictionlab.cli import options
+from frictionlab.cli.app import app, user_errors
+
+
+@app.command()
+@user_errors
+def plot(
+    files: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="RUN.h5... | ESTIMATE.h5",
+            help="Results files (one column each, side by side) or one estimate file.",
+        ),
+    ],
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out", metavar="DIR", help="Folder for the figure (default: the first file's)."
+        ),
+    ] = None,
+    fmt: Annotated[
+        str, typer.Option("--format", metavar="png|pdf|svg", help="Figure format.")
+    ] = "png",
+    window: Annotated[
+        str | None,
+        typer.Option(
+            "--window",
+            metavar="T0:T1",
+            help="Time window [s], e.g. 0:100 or 250: (default: the whole run).",
+        ),
+    ] = None,
+    dpi: Annotated[int, typer.Option("--dpi", metavar="N", help="PNG resolution.")] = 100,
+    force: options.Force = False,
+) -> None:
+    """Draw the paper's figures (output, velocity, control, friction, weights, the estimator's
+    internals) of results files side by side, or an estimate file's estimates and errors; with
+    matplotlib, no display needed."""
+    from frictionlab.figures.files import parse_window, plot_files
+
+    path = plot_files(files, out, fmt=fmt, window=parse_window(window), force=force, dpi=dpi)
+    typer.echo(f"saved {path}")
