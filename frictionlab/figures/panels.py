@@ -80,15 +80,16 @@ def mark_time(ax, at: float, label: str | None = None) -> None:
     ax.axvline(at, color=DIVERGED, ls=":", lw=1.2, zorder=5, gid=DIVERGENCE)
     if label is None:
         return
-    ymax = ax.get_ylim()[1]
-    ax.plot([at], [ymax], marker="v", ms=7, color=DIVERGED, clip_on=False, zorder=6, gid=DIVERGENCE)
+    top = ax.get_xaxis_transform()  # x in data, y in axes fractions: the top whatever the scale
+    ax.plot([at], [0.97], marker="v", ms=7, color=DIVERGED, transform=top, zorder=6, gid=DIVERGENCE)
     ax.annotate(
         label,
-        xy=(at, ymax),
-        xytext=(-4, -4),
+        xy=(at, 0.5),
+        xycoords=top,
+        xytext=(-6, 0),
         textcoords="offset points",
         ha="right",
-        va="top",
+        va="center",
         fontsize=FONT,
         color=DIVERGED,
         gid=DIVERGENCE,

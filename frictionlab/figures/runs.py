@@ -124,18 +124,26 @@ def _weights(col: Column) -> list[Line]:
     ]
 
 
+def _internal_names(col: Column) -> list[str]:
+    """The estimator's internals in the order its block declares them (a results file lists its
+    datasets alphabetically), so that a run's colours do not depend on where it was read from."""
+    names = [n for n in col.run.info if n.startswith(INTERNALS)]
+    order = {s.name: i for i, s in enumerate(col.run.scenario.layout().signals)}
+    return sorted(names, key=lambda n: (order.get(n, len(order)), n))
+
+
 def _internal_units(columns: list[Column]) -> list[str]:
     """The units of the estimators' internals, in order of appearance (one row each)."""
     units: list[str] = []
     for col in columns:
-        for name, info in col.run.info.items():
-            if name.startswith(INTERNALS) and info.units not in units:
-                units.append(info.units)
+        for name in _internal_names(col):
+            if col.run.info[name].units not in units:
+                units.append(col.run.info[name].units)
     return units
 
 
 def _internals(col: Column, units: str) -> list[Line]:
-    names = [n for n, s in col.run.info.items() if n.startswith(INTERNALS) and s.units == units]
+    names = [n for n in _internal_names(col) if col.run.info[n].units == units]
     return [
         Line(col.values(n), symbol(n), {**line_style(n), "color": colour(i)})
         for i, n in enumerate(names)
