@@ -1,0 +1,166 @@
+"""What the sections of the report share: the presets, the horizon, the runs made so far (each
+scenario is simulated once however many sections use it), the figures folder, and the commands
+that reproduce each number."""
+
+from __future__ import annotations
+
+import shlex
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from frictionlab.errors import UserError
+from frictionlab.estimate import Estimation
+from frictionlab.run import Run
+from frictionlab.scenario import Scenario
+
+Notify = Callable[[str], None]
+IMAGES = Path("img") / "reproduction"  # the figures, beside the report
+# The estimators the report compares, closed loop (README, "Velocity estimators, side by side")
+CLOSED_LOOP = (
+    "true",
+    "adaptive",
+    "adaptive:gamma=1000,k=100",
+    "adaptive:gamma=1000,k=100,leakage=1",
+    "finite-difference",
+    "dirty-derivative:tau=0.5",
+    "high-gain:epsilon=0.1",
+    "kalman:process_noise=0.001",
+    "levant:lipschitz=1",
+    "levant:lipschitz=1,order=2",
+)
+OPEN_LOOP = CLOSED_LOOP[1:]  # on a position record the oracle is the ground truth itself
+SIGNALS = ("sine", "chirp", "sum-of-sines")  # configs/signals/
+PRESETS = ("full-state", "no-compensation", "paper", "paper-noisy", "compare-noisy")
+# Filter gains that track on the paper's example, noisy and noise-free (measured with
+# `frictionlab compare`, configs/compare-noisy.yaml). Part B of the report replaces them by the
+# best gains of the k × γ map.
+GOOD_GAINS = ("estimator.k=100", "estimator.gamma=1000")
+
+
+@dataclass
+class Context:
+    """The inputs of one report and the runs it has made."""
+
+    configs: Path  # the presets (configs/ of the repository)
+    out: Path  # the folder of reproduction.md; its figures go to out/IMAGES
+    scratch: Path  # a temporary folder (compare's results files)
+    duration: float | None = None  # every scenario's and signal's horizon [s]; None: the presets'
+    seeds: int = 5
+    workers: int | None = None
+    notify: Notify | None = None
+    variants_closed: tuple[str, ...] = CLOSED_LOOP
+    variants_open: tuple[str, ...] = OPEN_LOOP
+    good: tuple[str, ...] = GOOD_GAINS
+    good_reason: str = (
+        "the gains of configs/compare-noisy.yaml, chosen there from a few runs; not the best of "
+        "a search"
+    )
+    runs: dict[tuple[str, tuple[str, ...]], Run] = field(default_factory=dict)
+    estimations: dict[str, Estimation] = field(default_factory=dict)
+    figures: list[Path] = field(default_factory=list)
+
+    def check(self) -> None:
+        """Every preset and signal spec the report runs is there and valid: errors before any
+        run."""
+        from frictionlab.signals import load_signal
+
+        for name in PRESETS:
+            self.scenario(name)
+        for name in SIGNALS:
+            load_signal(self.signal(name))
+
+    def say(self, message: str) -> None:
+        if self.notify is not None:
+            self.notify(message)
+
+    def preset(self, name: str) -> Path:
+        path = self.configs / f"{name}.yaml"
+        if not path.is_file():
+            raise UserError(f"{path}: no such preset (the report runs the presets of --configs)")
+        return path
+
+    def overrides(self, extra: tuple[str, ...] = ()) -> list[str]:
+        """`extra`, then the report's horizon when it has one."""
+        horizon = [] if self.duration is None else [f"simulation.duration={self.duration:g}"]
+        return [*extra, *horizon]
+
+    def scenario(self, name: str, *extra: str) -> Scenario:
+        from frictionlab.config import load_scenario
+
+        return load_scenario(self.preset(name), self.overrides(extra))
+
+    def run(self, name: str, *extra: str) -> Run:
+        """The run of preset `name` with `extra` overrides (simulated on first use)."""
+        key = (name, tuple(extra))
+        if key not in self.runs:
+            from frictionlab.simulate import simulate
+
+            self.say(f"  run {self.command(name, *extra)}")
+            self.runs[key] = simulate(self.scenario(name, *extra), notify=self.notify)
+        return self.runs[key]
+
+    def signal(self, name: str) -> Path:
+        path = self.configs / "signals" / f"{name}.yaml"
+        if not path.is_file():
+            raise UserError(f"{path}: no such signal spec (the report runs configs/signals/)")
+        return path
+
+    def signal_shown(self, name: str) -> str:
+        return self.shown(self.signal(name))
+
+    def estimation(self, name: str) -> Estimation:
+        """The OPEN_LOOP estimators on the signal spec `name` (run on first use), over the
+        report's horizon when it has one (the spec's duration replaced)."""
+        if name not in self.estimations:
+            from frictionlab.estimate import estimate
+            from frictionlab.sources import load_source
+
+            path = self.signal(name)
+            if self.duration is not None:
+                path = self._shortened(path)
+            self.say(f"  estimate {self.signal_shown(name)} ({len(self.variants_open)} estimators)")
+            self.estimations[name] = estimate(load_source(path), list(self.variants_open))
+        return self.estimations[name]
+
+    def _shortened(self, path: Path) -> Path:
+        """A copy of the signal spec at `path` in the scratch folder, no longer than the report's
+        horizon."""
+        import yaml
+
+        from frictionlab.config import load_yaml, read_text
+
+        data = load_yaml(read_text(path, "signal spec"), str(path))
+        if not isinstance(data, dict):
+            return path  # not a spec: loading it says why
+        assert self.duration is not None
+        data["duration"] = min(float(data.get("duration", self.duration)), self.duration)
+        data.setdefault("name", path.stem)
+        copy = self.scratch / "signals" / path.name
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        copy.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+        return copy
+
+    def shown(self, path: Path) -> str:
+        """A path as the report's commands write it: relative to the current folder if inside."""
+        try:
+            return str(path.resolve().relative_to(Path.cwd().resolve()))
+        except ValueError:
+            return str(path)
+
+    def command(self, name: str, *extra: str) -> str:
+        """The `frictionlab run` command that makes the run of preset `name` with `extra`."""
+        words = ["frictionlab", "run", self.shown(self.preset(name))]
+        for assignment in self.overrides(tuple(extra)):
+            words += ["--set", assignment]
+        return shlex.join(words)
+
+    def figure(self, name: str, fig) -> str:
+        """Save `fig` as out/IMAGES/<name>.png (replacing the report's previous one); its path
+        relative to the report, for a markdown image."""
+        from frictionlab.figures import save_figure
+
+        path = self.out / IMAGES / f"{name}.png"
+        save_figure(fig, path, "png", force=True)
+        self.figures.append(path)
+        return (IMAGES / f"{name}.png").as_posix()
