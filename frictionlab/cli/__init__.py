@@ -4,7 +4,17 @@
 command on it. `main` is the console entry point.
 """
 
-from frictionlab.cli import compare, estimate, listing, plot, run, show, validate, view  # noqa: F401
+from frictionlab.cli import (  # noqa: F401  (each declares its command)
+    compare,
+    estimate,
+    listing,
+    plot,
+    report,
+    run,
+    show,
+    validate,
+    view,
+)
 from frictionlab.cli.app import app, main
 
 __all__ = ["app", "main"]

@@ -1,0 +1,63 @@
+"""`frictionlab report`: regenerate the reproduction report (docs/reproduction.md) and its figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from frictionlab.cli import options
+from frictionlab.cli.app import app, err, user_errors
+
+
+@app.command()
+@user_errors
+def report(
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out",
+            metavar="DIR",
+            help="Folder of reproduction.md; its figures go to DIR/img/reproduction/.",
+        ),
+    ] = Path("docs"),
+    configs: Annotated[
+        Path, typer.Option("--configs", metavar="DIR", help="The presets (and DIR/signals/).")
+    ] = Path("configs"),
+    duration: Annotated[
+        float | None,
+        typer.Option(
+            "--duration",
+            metavar="SECONDS",
+            help="Shorten every scenario and signal to this horizon (a quick run; default: the "
+            "presets' 300 s).",
+        ),
+    ] = None,
+    seeds: Annotated[
+        int, typer.Option("--seeds", metavar="N", help="Noise seeds of the comparison.")
+    ] = 5,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers", metavar="N", help="Worker processes of the comparison (default: CPUs)."
+        ),
+    ] = None,
+    quiet: options.Quiet = False,
+) -> None:
+    """Run the paper's example, the claims' checks and the estimator comparisons, and write the
+    reproduction report with its claim table and figures. Every number in it comes from this run."""
+    from frictionlab.report import build_report
+
+    result = build_report(
+        out,
+        configs=configs,
+        duration=duration,
+        seeds=seeds,
+        workers=workers,
+        notify=None if quiet else err,
+    )
+    typer.echo(
+        f"wrote {result.path} and {len(result.figures)} figures in "
+        f"{out / 'img' / 'reproduction'}/ ({result.seconds:.1f} s)"
+    )

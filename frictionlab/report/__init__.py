@@ -1,0 +1,176 @@
+"""The reproduction report, docs/reproduction.md, made from runs it makes itself.
+
+    frictionlab report [--out docs] [--configs configs] [--duration S] [--seeds N] [--workers N]
+
+    >>> from frictionlab.report import build_report
+    >>> report = build_report("docs", duration=5.0)   # a short horizon, for a test
+    >>> report.path, report.seconds
+
+Every number and figure of the report comes from the presets in `configs` (and
+`configs/signals`), run by this command: nothing is typed in. Each section is a function of the
+`Context` (frictionlab.report.context) in SECTIONS that returns its markdown; the sections share
+the runs they use (each scenario is simulated once). Adding a section is adding a function to
+SECTIONS: part B of the report adds the gain maps (k × γ, noise-free and noisy), 300 s against
+3000 s, and leakage and dead zone, as functions of their own.
+"""
+
+from __future__ import annotations
+
+import shlex
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+
+from frictionlab.errors import UserError
+from frictionlab.report import claims, estimators, sections
+from frictionlab.report.context import IMAGES, Context, Notify
+
+NAME = "reproduction.md"
+Section = Callable[[Context], str]
+SECTIONS: list[Section] = [
+    claims.section,
+    sections.figures,
+    sections.filter_gains,
+    estimators.closed_loop,
+    estimators.open_loop,
+]
+
+
+@dataclass
+class Report:
+    path: Path
+    figures: list[Path]
+    seconds: float
+    timings: dict[str, float] = field(default_factory=dict)
+    text: str = ""
+
+
+def command_line(
+    out: Path, configs: Path, duration: float | None, seeds: int, workers: int | None
+) -> str:
+    """The `frictionlab report` command that makes this report (defaults left out)."""
+    words = ["frictionlab", "report"]
+    if out != Path("docs"):
+        words += ["--out", str(out)]
+    if configs != Path("configs"):
+        words += ["--configs", str(configs)]
+    if duration is not None:
+        words += ["--duration", f"{duration:g}"]
+    if seeds != 5:
+        words += ["--seeds", str(seeds)]
+    if workers is not None:
+        words += ["--workers", str(workers)]
+    return shlex.join(words)
+
+
+def build_report(
+    out: str | Path = "docs",
+    *,
+    configs: str | Path = "configs",
+    duration: float | None = None,
+    seeds: int = 5,
+    workers: int | None = None,
+    notify: Notify | None = None,
+    sections: list[Section] | None = None,
+    variants_closed: tuple[str, ...] | None = None,
+    variants_open: tuple[str, ...] | None = None,
+) -> Report:
+    """Run everything the report needs and write out/reproduction.md and its figures in
+    out/img/reproduction/ (replacing the report's previous ones). `duration` shortens every
+    scenario and signal (a test; the presets' 300 s otherwise). `sections` and the variant lists
+    replace the report's own (a test of fewer runs)."""
+    from frictionlab.files import check_writable, write_atomically
+    from frictionlab.provenance import versions
+
+    out, configs = Path(out), Path(configs)
+    if not configs.is_dir():
+        raise UserError(
+            f"{configs}: no such folder of presets (run from the repository, or --configs)"
+        )
+    if duration is not None and not 0 < duration <= 1e6:
+        raise UserError(f"--duration must be > 0 and <= 1e6 s (got {duration:g})")
+    if seeds < 2:
+        raise UserError(f"--seeds must be >= 2 for a mean ± std (got {seeds})")
+    if out.exists() and not out.is_dir():
+        raise UserError(f"{out}: is a file; give the folder of the report")
+    check_writable(out / NAME, force=True, what="report")
+    check_writable(out / IMAGES / "x.png", force=True, what="figures")
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="frictionlab-report-") as scratch:
+        ctx = Context(configs, out, Path(scratch), duration, seeds, workers, notify)
+        if variants_closed is not None:
+            ctx.variants_closed = variants_closed
+        if variants_open is not None:
+            ctx.variants_open = variants_open
+        ctx.check()
+        parts, timings = [], {}
+        for section in sections or SECTIONS:
+            t0 = time.perf_counter()
+            ctx.say(f"{section.__module__.rsplit('.', 1)[-1]}.{section.__name__}")
+            parts.append(section(ctx))
+            timings[f"{section.__module__.rsplit('.', 1)[-1]}.{section.__name__}"] = (
+                time.perf_counter() - t0
+            )
+    seconds = time.perf_counter() - started
+    command = command_line(out, configs, duration, seeds, workers)
+    text = (
+        "\n\n".join(
+            [
+                _head(ctx, command, seconds),
+                *parts,
+                _colophon(ctx, command, seconds, timings, versions()),
+            ]
+        )
+        + "\n"
+    )
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    path = write_atomically(out / NAME, write, True, "report")
+    return Report(path, ctx.figures, seconds, timings, text)
+
+
+def _head(ctx: Context, command: str, seconds: float) -> str:
+    horizon = (
+        "the presets' own horizons (300 s)"
+        if ctx.duration is None
+        else f"every scenario and signal shortened to at most {ctx.duration:g} s (a quick run: "
+        "the presets run 300 s; a signal's `frictionlab estimate` command then needs its "
+        "duration edited)"
+    )
+    return "\n\n".join(
+        [
+            "# Reproduction report: Mitsunaga & Matsuo 2008",
+            "K. Mitsunaga and T. Matsuo, *Adaptive Compensation of Friction Forces with "
+            "Differential Filter*, IJCCC III(1), 2008, run as [docs/model.md](model.md) reads it.",
+            f"Made by {code_text(command)} in {seconds:.0f} s, over {horizon}. Every number and "
+            "figure below comes from that command, from the presets in "
+            f"{code_text(ctx.shown(ctx.configs))}; none is typed in. Do not edit this file: "
+            "run the command again.",
+        ]
+    )
+
+
+def code_text(text: str) -> str:
+    return f"`{text}`"
+
+
+def _colophon(
+    ctx: Context, command: str, seconds: float, timings: dict[str, float], made_by: dict
+) -> str:
+    spent = ", ".join(f"{name} {t:.1f} s" for name, t in timings.items())
+    tools = ", ".join(f"{k} {v}" for k, v in made_by.items())
+    return "\n\n".join(
+        [
+            "## How this report was made",
+            f"{code_text(command)}: {seconds:.1f} s on {datetime.now(UTC):%Y-%m-%d} ({spent}); "
+            f"{len(ctx.runs)} runs and {len(ctx.estimations)} open-loop records in this process, "
+            "the closed-loop comparisons by `frictionlab.compare`; "
+            f"{len(ctx.figures)} figures in {code_text(IMAGES.as_posix() + '/')}.",
+            f"Made with {tools}.",
+        ]
+    )

@@ -1,0 +1,126 @@
+"""The estimator comparison of the report: closed loop (frictionlab.compare, noise seeds, mean ±
+std) and open loop (frictionlab.estimate on the signal specs of configs/signals/)."""
+
+from __future__ import annotations
+
+import math
+import shlex
+
+from frictionlab.compare import COLUMNS, Comparison, compare
+from frictionlab.figures import estimation_figure
+from frictionlab.metrics import UNITS
+from frictionlab.report.context import SIGNALS, Context
+from frictionlab.report.markdown import code, num, table
+
+CLOSED_PRESET = "compare-noisy"  # the paper's noisy example set up for compare
+FIGURE_SIGNAL = "chirp"  # the open-loop record drawn
+
+
+def mean_std(mean: float, std: float) -> str:
+    if not math.isfinite(mean):
+        return "—"
+    return f"{mean:.4g}" if not math.isfinite(std) else f"{mean:.4g} ± {std:.2g}"
+
+
+def _compare(ctx: Context, noisy: bool) -> tuple[Comparison, str]:
+    extra = () if noisy else ("noise.std=0",)
+    sc = ctx.scenario(CLOSED_PRESET, *extra)
+    folder = ctx.scratch / ("compare-noisy" if noisy else "compare-noise-free")
+    words = ["frictionlab", "compare", ctx.shown(ctx.preset(CLOSED_PRESET))]
+    for o in ctx.overrides(extra):
+        words += ["--set", o]
+    if noisy:
+        words += ["--seeds", str(ctx.seeds)]
+    for v in ctx.variants_closed:
+        words += ["-e", v]
+    ctx.say(
+        f"  compare {len(ctx.variants_closed)} estimators ({'noisy' if noisy else 'noise-free'})"
+    )
+    result = compare(
+        sc,
+        list(ctx.variants_closed),
+        folder=folder,
+        seeds=ctx.seeds if noisy else 1,
+        workers=ctx.workers,
+        notify=ctx.notify,
+    )
+    return result, shlex.join(words)
+
+
+def closed_loop(ctx: Context) -> str:
+    noisy, noisy_cmd = _compare(ctx, True)
+    clean, clean_cmd = _compare(ctx, False)
+    head = ["estimator", "status (noisy)"] + [f"{c} [{UNITS[c]}]" for c in COLUMNS]
+    head += ["noise-free: status", "noise-free: rms_error [m]"]
+    rows = []
+    for row, free in zip(noisy.rows, clean.rows):
+        status = row.status
+        if row.diverged:
+            status += f" at {mean_std(*row.stats('diverged_at'))} s"
+        free_run = free.runs[0]
+        free_status = (
+            f"diverged at {free_run.diverged_at:.4g} s" if free_run.diverged else free_run.status
+        )
+        rms = num(free_run.metrics["rms_error"], 4) if not free_run.diverged else "—"
+        rows.append(
+            [code(row.variant.label), status]
+            + [mean_std(*row.stats(c)) for c in COLUMNS]
+            + [free_status, rms]
+        )
+    sc = noisy.scenario
+    seeds = noisy.seeds
+    return "\n\n".join(
+        [
+            "## Velocity estimators compared",
+            "### Closed loop",
+            f"The paper's plant, reference and compensator with each estimator "
+            f"({code(ctx.shown(ctx.preset(CLOSED_PRESET)))}: {sc.simulation.duration:g} s), noise "
+            f"std {sc.noise.std:g} m over the seeds {seeds[0]}…{seeds[-1]}: mean ± std (ddof 1) "
+            "over the runs that did not diverge; a diverged run's metrics are left out. The "
+            "right-hand columns: the same estimators noise-free.",
+            f"{code(noisy_cmd)}",
+            f"{code(clean_cmd)}",
+            table(head, rows, "ll" + "r" * len(COLUMNS) + "lr"),
+        ]
+    )
+
+
+def open_loop(ctx: Context) -> str:
+    results = {name: ctx.estimation(name) for name in SIGNALS}
+    head = ["estimator"]
+    for name in SIGNALS:
+        head += [f"{name}: rms_error [m/s]", f"{name}: lag [ms]"]
+    rows = []
+    for i, variant in enumerate(ctx.variants_open):
+        cells: list[object] = [code(variant)]
+        for name in SIGNALS:
+            e = results[name].estimates[i]
+            lag = e.metrics["lag"]
+            cells += [num(e.metrics["rms_error"]), num(1e3 * lag) if math.isfinite(lag) else "—"]
+        rows.append(cells)
+    described = []
+    for name in SIGNALS:
+        s = results[name].source
+        described.append(
+            f"{code(ctx.signal_shown(name))} ({s.time.size:,} samples at {s.sample_time:g} s, "
+            f"metrics after {results[name].skip:g} s)"
+        )
+    img = ctx.figure(
+        f"open-loop-{FIGURE_SIGNAL}",
+        estimation_figure(results[FIGURE_SIGNAL], name=ctx.signal_shown(FIGURE_SIGNAL)),
+    )
+    example = shlex.join(
+        ["frictionlab", "estimate", ctx.signal_shown(FIGURE_SIGNAL)]
+        + [w for v in ctx.variants_open for w in ("-e", v)]
+    )
+    return "\n\n".join(
+        [
+            "### Open loop",
+            "The estimators alone on position records with an analytic derivative (no plant, no "
+            "controller): " + "; ".join(described) + ". A lag of — is outside the search or "
+            "undefined.",
+            code(example) + " (and likewise for the others)",
+            table(head, rows, "l" + "r" * (2 * len(SIGNALS))),
+            f"![The estimators on {FIGURE_SIGNAL}]({img})",
+        ]
+    )

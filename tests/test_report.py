@@ -1,0 +1,193 @@
+"""The reproduction report (`frictionlab report`): every section on a short horizon, figures that
+exist, numbers that come from the runs (an edited preset changes them), bad input as one line."""
+
+import math
+import re
+import shutil
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from frictionlab.cli import app
+from frictionlab.config import load_scenario
+from frictionlab.report import build_report, claims, measures
+from frictionlab.run import Run
+from frictionlab.simulate import simulate
+from tests.conftest import CONFIGS
+
+runner = CliRunner()
+SECTIONS = (
+    "## The paper's claims",
+    "## Figures of the paper's example",
+    "## Beyond the paper",
+    "### Filter gains",
+    "## Velocity estimators compared",
+    "### Closed loop",
+    "### Open loop",
+    "## How this report was made",
+)
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def claim_rows(text: str) -> list[list[str]]:
+    """The claim table's rows, split into cells (an escaped \\| is not a separator)."""
+    table = text.split("## The paper's claims", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in table.splitlines() if re.match(r"^\| \d+ \|", line)]
+    return [[c.strip() for c in re.split(r"(?<!\\)\|", row)[1:-1]] for row in rows]
+
+
+# ------------------------------------------------------------------ the measures
+
+
+def _run(**signals) -> Run:
+    run = Run("name: test\n", status="ok")
+    run.signals = {k: np.asarray(v, dtype=float) for k, v in signals.items()}
+    run.rows = len(run.signals["time"])
+    return run
+
+
+def test_measures_on_known_signals():
+    t = np.linspace(0, 200, 2001)
+    truth = 3 * np.sin(0.1 * t)
+    run = _run(time=t, truth=truth, estimate=truth * 1.05, ramp=0.5 * t)
+    mask, start = measures.window(run, 100.0)
+    assert start == 100.0 and mask.sum() == (t >= 100).sum()
+    # 5 % too large everywhere: rms(x̂ − x)/rms(x) = 0.05 exactly
+    assert measures.relative_error(run, "estimate", "truth", mask) == pytest.approx(0.05)
+    assert measures.value_at(run, "ramp", 150.05) == pytest.approx(75.0)  # at or before
+    assert measures.growth_rate(run, "ramp", 100, 200) == pytest.approx(0.5)
+    assert measures.peak(run, "truth", mask) == pytest.approx(3.0, rel=1e-3)
+    # a horizon shorter than the transient is judged whole
+    whole, used = measures.window(run, 500.0)
+    assert used == 0.0 and whole.all()
+
+
+def test_claims_judge_a_diverged_run_as_failing(make_scenario):
+    run = simulate(make_scenario("paper", "simulation.duration=5"))
+    ok, text = claims.follows(run, "position", "position_ref", "y_d")
+    assert not ok and text == f"diverged at t = {run.diverged_at:.4g} s"
+
+
+def test_gains_label():
+    assert claims.gains(("estimator.k=100", "estimator.gamma=1000")) == "k = 100, γ = 1000"
+
+
+# ------------------------------------------------------------------ the report
+
+
+@pytest.fixture(scope="module")
+def short_report(tmp_path_factory):
+    """The whole report on a 5 s horizon, through the command (2 seeds, 2 worker processes)."""
+    out = tmp_path_factory.mktemp("docs")
+    result = invoke(
+        "report",
+        "--out",
+        out,
+        "--configs",
+        CONFIGS,
+        "--duration",
+        "5",
+        "--seeds",
+        "2",
+        "--workers",
+        "2",
+        "--quiet",
+    )
+    assert result.exit_code == 0, result.stderr
+    return out, (out / "reproduction.md").read_text(), result
+
+
+@pytest.mark.slow
+def test_report_has_every_section_and_its_figures(short_report):
+    out, text, result = short_report
+    assert result.stdout.startswith(f"wrote {out / 'reproduction.md'} and 3 figures")
+    positions = [text.index(s) for s in SECTIONS]
+    assert positions == sorted(positions)  # in order
+    assert "--duration 5 --seeds 2 --workers 2" in text  # the command that made it…
+    assert re.search(r"Made by `frictionlab report [^`]*` in \d+ s", text)  # …and its time
+    rows = claim_rows(text)
+    assert [int(r[0]) for r in rows] == list(range(1, 10))
+    for row in rows:
+        assert len(row) == 6 and row[5].startswith(("**holds**", "**fails**")), row
+        assert "frictionlab " in row[3]  # a command for every claim
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert len(images) == 3
+    for image in images:
+        data = (out / image).read_bytes()
+        assert data.startswith(b"\x89PNG") and len(data) > 20_000
+    assert "`adaptive:gamma=1000,k=100,leakage=1`" in text.split("### Closed loop")[1]
+    assert "sum-of-sines: lag [ms]" in text
+
+
+@pytest.mark.slow
+def test_report_numbers_are_the_runs_numbers(short_report):
+    _, text, _ = short_report
+    paper = simulate(load_scenario(CONFIGS / "paper.yaml", ["simulation.duration=5"]))
+    full = simulate(load_scenario(CONFIGS / "full-state.yaml", ["simulation.duration=5"]))
+    pd = simulate(load_scenario(CONFIGS / "no-compensation.yaml", ["simulation.duration=5"]))
+    rows = claim_rows(text)
+    assert f"diverged at t = {paper.diverged_at:.4g} s" in rows[1][2]
+    a, b = full.metrics["rms_error"], pd.metrics["rms_error"]
+    assert f"rms_error {a:.3g} m over the horizon, against {b:.3g} m" in rows[0][2]
+
+
+def test_an_edited_preset_changes_the_report(tmp_path):
+    """Nothing is typed in: give the paper's filter another γ and the claim table follows."""
+    configs = tmp_path / "configs"
+    shutil.copytree(CONFIGS, configs)
+    preset = configs / "paper.yaml"
+    text = preset.read_text()
+    assert "  gamma: 0.5 " in text
+    preset.write_text(text.replace("  gamma: 0.5 ", "  gamma: 0.7 "))
+
+    def table(folder):
+        report = build_report(
+            tmp_path / folder,
+            configs=folder_configs[folder],
+            duration=5.0,
+            seeds=2,
+            workers=1,
+            sections=[claims.section],
+            variants_open=("adaptive",),
+        )
+        return claim_rows(report.text)
+
+    folder_configs = {"before": CONFIGS, "after": configs}
+    before, after = table("before"), table("after")
+    run = simulate(load_scenario(preset, ["simulation.duration=5"]))
+    published = simulate(load_scenario(CONFIGS / "paper.yaml", ["simulation.duration=5"]))
+    assert run.diverged and run.diverged_at != published.diverged_at
+    assert f"γ = 0.7: diverged at t = {run.diverged_at:.4g} s" in after[1][2]
+    assert f"γ = 0.5: diverged at t = {published.diverged_at:.4g} s" in before[1][2]
+    assert before[0][2] == after[0][2]  # the full-state row does not read paper.yaml
+    assert (tmp_path / "after" / "reproduction.md").read_text().count("γ = 0.7") >= 1
+
+
+def test_report_bad_input_is_one_line(tmp_path):
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    cases = [
+        (("--configs", tmp_path / "none"), "no such folder of presets"),
+        (("--configs", tmp_path), "no such preset"),
+        (("--duration", "-1"), "--duration must be > 0"),
+        (("--seeds", "1"), "--seeds must be >= 2"),
+        (("--out", a_file), "is a file; give the folder of the report"),
+    ]
+    for args, expected in cases:
+        result = invoke("report", "--out", tmp_path / "docs", "--quiet", *args)
+        assert result.exit_code == 2, (args, result.stdout, result.stderr)
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], (args, lines)
+        assert "Traceback" not in result.stderr
+    assert not (tmp_path / "docs" / "reproduction.md").exists()
+
+
+def test_judged_window_names_the_transient(make_scenario):
+    run = simulate(make_scenario("full-state", "simulation.duration=150"))
+    mask, where = claims.judged(run)
+    assert where == "t ≥ 100 s"
+    assert math.isclose(run.signals["time"][mask][0], 100.0)
