@@ -135,13 +135,16 @@ def build_report(
 
 
 def _head(ctx: Context, command: str, seconds: float) -> str:
-    horizon = (
-        "the presets' own horizons (300 s)"
-        if ctx.duration is None
-        else f"every scenario and signal shortened to at most {ctx.duration:g} s (a quick run: "
-        "the presets run 300 s; a signal's `frictionlab estimate` command then needs its "
-        "duration edited)"
-    )
+    from frictionlab.report.context import PRESETS
+
+    own = sorted({ctx.scenario(name).simulation.duration for name in PRESETS})
+    if ctx.duration is None:
+        horizon = "the presets' own horizons (" + ", ".join(f"{d:g} s" for d in own) + ")"
+    else:
+        horizon = (
+            f"every scenario and signal shortened to at most {ctx.duration:g} s (a quick run; a "
+            "signal's `frictionlab estimate` command then needs its duration edited)"
+        )
     return "\n\n".join(
         [
             "# Reproduction report: Mitsunaga & Matsuo 2008",
