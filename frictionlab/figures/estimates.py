@@ -35,8 +35,8 @@ from frictionlab.figures.style import (
 )
 from frictionlab.formatting import number
 
-WIDTH = 10.0  # [in] an estimate figure: one column
-LEGEND = 3.3  # [in] of it right of the axes: the estimates' legend (label, rms, lag)
+WIDTH = 11.0  # [in] an estimate figure: one column
+LEGEND = 4.2  # [in] of it right of the axes: the estimates' legend (label, rms, lag)
 OFF_SCALE = 2.0  # an estimate beyond this many times the true velocity's peak is left out
 
 
