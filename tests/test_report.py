@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from frictionlab.cli import app
 from frictionlab.config import load_scenario
-from frictionlab.report import build_report, claims, measures
+from frictionlab.report import build_report, claims, criteria, measures
 from frictionlab.run import Run
 from frictionlab.simulate import simulate
 from tests.conftest import CONFIGS
@@ -68,12 +68,12 @@ def test_measures_on_known_signals():
 
 def test_claims_judge_a_diverged_run_as_failing(make_scenario):
     run = simulate(make_scenario("paper", "simulation.duration=5"))
-    ok, text = claims.follows(run, "position", "position_ref", "y_d")
+    ok, text = criteria.follows(run, "position", "position_ref", "y_d")
     assert not ok and text == f"diverged at t = {run.diverged_at:.4g} s"
 
 
 def test_gains_label():
-    assert claims.gains(("estimator.k=100", "estimator.gamma=1000")) == "k = 100, γ = 1000"
+    assert criteria.gains(("estimator.k=100", "estimator.gamma=1000")) == "k = 100, γ = 1000"
 
 
 # ------------------------------------------------------------------ the report
@@ -188,6 +188,6 @@ def test_report_bad_input_is_one_line(tmp_path):
 
 def test_judged_window_names_the_transient(make_scenario):
     run = simulate(make_scenario("full-state", "simulation.duration=150"))
-    mask, where = claims.judged(run)
+    mask, where = criteria.judged(run)
     assert where == "t ≥ 100 s"
     assert math.isclose(run.signals["time"][mask][0], 100.0)
