@@ -8,6 +8,8 @@ from frictionlab.cli import (  # noqa: F401  (each declares its command)
     compare,
     estimate,
     listing,
+    plot,
+    report,
     run,
     schema,
     show,
