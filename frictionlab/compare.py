@@ -15,6 +15,7 @@ blow-up and would not compare with the others.
 
 from __future__ import annotations
 
+import logging
 import math
 import multiprocessing
 import os
@@ -26,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.errors import UserError
+from frictionlab.events import emit, quiet
 from frictionlab.files import stamped_path
 from frictionlab.formatting import json_number as _clean
 from frictionlab.scenario import Scenario
@@ -40,6 +42,7 @@ COLUMNS = (
 )
 
 Notify = Callable[[str], None]
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -208,7 +211,8 @@ def warm_up(scenarios: Iterable[Scenario], notify: Notify | None = None) -> None
             continue
         done.add(key)
         sim = sc.simulation.model_copy(update={"duration": sc.simulation.sample_time})
-        simulate(sc.model_copy(update={"simulation": sim}), notify=notify)
+        with quiet(logging.getLogger("frictionlab.simulate"), "run_finished"):  # not a result
+            simulate(sc.model_copy(update={"simulation": sim}), notify=notify)
 
 
 def compare(
@@ -257,6 +261,15 @@ def compare(
     def done(i: int, out: dict) -> None:
         variant, seed, _, path = todo[i]
         finished[i] = RunResult(variant, seed, path, **out)
+        emit(
+            log,
+            "point_finished",
+            index=i,
+            estimator=variant.label,
+            seed=seed,
+            path=str(path),
+            **out,
+        )
         if on_run is not None:
             on_run(finished[i])
 
@@ -268,7 +281,10 @@ def compare(
             done(i, _run_one(*job))
     else:
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        from frictionlab.jsonlog import worker_options
+
+        logs = worker_options()  # the workers append their events to the same log
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context, **logs) as pool:
             futures = {pool.submit(_run_one, *job): i for i, job in enumerate(jobs)}
             try:
                 for future in as_completed(futures):

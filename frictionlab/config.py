@@ -6,6 +6,8 @@ Errors read `FILE:LINE: dotted.path: what was expected (got …)`; an error in a
 
 from __future__ import annotations
 
+import hashlib
+import logging
 import re
 import typing
 from collections.abc import Iterable
@@ -16,9 +18,11 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from frictionlab.errors import UserError
+from frictionlab.events import emit, enabled
 from frictionlab.scenario import KindOf, Scenario
 
 Loc = tuple
+log = logging.getLogger(__name__)
 
 
 class Loader(yaml.SafeLoader):
@@ -313,7 +317,18 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     applied = {}
     for assignment in overrides:
         applied[apply_override(data, assignment)] = assignment
-    return validate(data, str(path), lines, applied)
+    scenario = validate(data, str(path), lines, applied)
+    if enabled(log):  # the hash of the resolved text: the results file's scenario_sha256
+        resolved = scenario_text(scenario).encode()
+        emit(
+            log,
+            "scenario_loaded",
+            name=scenario.name,
+            path=str(path),
+            sha256=hashlib.sha256(resolved).hexdigest(),
+            overrides=list(applied.values()),
+        )
+    return scenario
 
 
 def scenario_text(scenario: Scenario) -> str:

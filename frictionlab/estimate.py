@@ -15,6 +15,7 @@ late. NaN where there is no ground truth, the estimate is not finite, or the bes
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -23,11 +24,13 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.errors import UserError
+from frictionlab.events import emit
 from frictionlab.formatting import json_number
 from frictionlab.sources import Source
 from frictionlab.variants import Variant, parse_variants, with_variant
 
 SKIP_FRACTION = 0.1  # default transient: the first 10 % of the record
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -178,5 +181,13 @@ def estimate(
                 m,
                 float(source.time[bad[0]]) if bad.size else None,
             )
+        )
+        emit(
+            log,
+            "estimate_finished",
+            source=str(source.path),
+            estimator=variant.label,
+            metrics=m,
+            not_finite_from=out[-1].not_finite_from,
         )
     return Estimation(source, skip, max_shift * ts, out, notes)

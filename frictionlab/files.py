@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import logging
 import os
 import re
 import signal
@@ -19,7 +20,9 @@ from datetime import datetime
 from pathlib import Path
 
 from frictionlab.errors import UserError
+from frictionlab.events import emit, enabled
 
+log = logging.getLogger(__name__)
 PART = re.compile(r"^\..+\.frictionlab-(?P<pid>\d{1,10})\.part$")
 NAME_LIMIT = 255  # bytes in a file or folder name (every common file system)
 
@@ -136,7 +139,21 @@ def write_atomically(
             ) from None
         finally:
             tmp.unlink(missing_ok=True)
+    written(path, what)
     return path
+
+
+def written(path: Path, kind: str) -> None:
+    """Record the event file_written: the file's path, size and sha256 (read back only when a
+    log listens: a few seconds a gigabyte)."""
+    if not enabled(log):
+        return
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(1 << 20):
+            digest.update(block)
+    size = path.stat().st_size
+    emit(log, "file_written", path=str(path), size=size, sha256=digest.hexdigest(), kind=kind)
 
 
 def _rename(tmp: Path, path: Path, force: bool) -> None:

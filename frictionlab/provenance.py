@@ -31,7 +31,7 @@ def compile_target() -> str:
     import llvmlite.binding as llvm
     import numba
 
-    return numba.config.CPU_NAME or llvm.get_host_cpu_name()
+    return getattr(numba.config, "CPU_NAME", None) or llvm.get_host_cpu_name()
 
 
 def versions() -> dict[str, str]:

@@ -7,13 +7,17 @@ sample, not the thinned record.
 
 from __future__ import annotations
 
+import hashlib
+import logging
 import math
+import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
 
 from frictionlab import kernel
+from frictionlab.events import emit, enabled
 from frictionlab.metrics import ACCUMULATORS, from_accumulators
 from frictionlab.plant import parameter_vector
 from frictionlab.registry import INTEGRATORS
@@ -22,6 +26,7 @@ from frictionlab.scenario import Scenario
 
 Notify = Callable[[str], None]
 OnChunk = Callable[[Run, int, int], None]
+log = logging.getLogger(__name__)
 
 
 def noise_sequence(scenario: Scenario) -> np.ndarray:
@@ -68,7 +73,11 @@ def simulate(
     simulated time (all at once when None) with the rows of `run.signals` filled so far.
     """
     sim, est, ctl = scenario.simulation, scenario.estimator, scenario.controller
+    asked = time.perf_counter()
     loop = load_kernel(scenario, notify)
+    first_use = enabled(log) and not getattr(loop, "signatures", True)  # not yet in this process
+    from_disk = first_use and kernel.is_cached(sys.modules[loop.__module__])
+    loading = time.perf_counter() - asked  # generating or importing the kernel's module
     n, ts, every = sim.samples, sim.sample_time, scenario.output.every
 
     layout = scenario.layout()
@@ -100,8 +109,12 @@ def simulate(
 
     step = n if chunk_seconds is None else max(every, round(chunk_seconds / ts) // every * every)
     run = Run.start(scenario, layout, rec)
+    warm = time.perf_counter()
     loop(0, 0, *args)  # loads the compiled code now, so that wall_time is the loop's alone
     start, done, status = time.perf_counter(), 0, 0
+    if first_use:
+        seconds = loading + start - warm  # and compiling it, or loading it from numba's cache
+        emit(log, "kernel_ready", kernel=loop.__module__, compiled=not from_disk, seconds=seconds)
     while done < n and status == 0:
         first_row = -(-done // every)
         status, done = loop(done, min(done + step, n), *args)
@@ -117,4 +130,17 @@ def simulate(
         time.perf_counter() - start,
     )
     run.diverged_reason = kernel.REASONS[int(status)]
+    if enabled(log):
+        emit(
+            log,
+            "run_finished",
+            scenario=scenario.name,
+            scenario_sha256=hashlib.sha256(run.scenario_text.encode()).hexdigest(),
+            status=run.status,
+            diverged_at=run.diverged_at,
+            diverged_reason=run.diverged_reason or None,
+            samples=run.samples,
+            metrics=run.metrics,
+            wall_time=run.wall_time,
+        )
     return run

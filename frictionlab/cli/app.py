@@ -8,12 +8,16 @@ result, not an error.
 from __future__ import annotations
 
 import functools
+import logging
 import sys
+import time
 from typing import Annotated
 
 import typer
 
 from frictionlab.errors import UserError
+
+log = logging.getLogger("frictionlab.cli")
 
 
 def _argument_type(self, ctx):
@@ -41,19 +45,41 @@ def err(message: str) -> None:
 
 def user_errors(command):
     """Turn a UserError raised by `command` into its message on stderr and its exit status (2);
-    a Ctrl-C into one line and 130."""
+    a Ctrl-C into one line and 130. The log (--log) records an error and how the command ended."""
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
+        from frictionlab.events import emit
+
+        started, status = time.perf_counter(), 0
         try:
             return command(*args, **kwargs)
         except UserError as error:
+            status = error.exit_code
+            emit(log, "error", message=str(error), exit_status=status)
             for line in str(error).splitlines():
                 err(f"error: {line}")
-            raise typer.Exit(error.exit_code) from None
+            raise typer.Exit(status) from None
         except KeyboardInterrupt:
+            status = 130
+            emit(log, "error", message="interrupted", exit_status=status)
             err("interrupted: files already saved are complete; none is left half-written")
             raise typer.Exit(130) from None
+        except typer.Exit as exit_:
+            status = exit_.exit_code
+            raise
+        except BaseException as error:  # a bug: the traceback follows, the log says so first
+            status = 1
+            emit(log, "error", message=f"{error.__class__.__name__}: {error}", exit_status=1)
+            raise
+        finally:
+            emit(
+                log,
+                "command_finished",
+                command=command.__name__.rstrip("_"),
+                exit_status=status,
+                seconds=time.perf_counter() - started,
+            )
 
     return wrapper
 
@@ -75,12 +101,55 @@ def root(
             "--version", callback=_version, is_eager=True, help="Print the version and exit."
         ),
     ] = False,
+    log_to: Annotated[
+        str | None,
+        typer.Option(
+            "--log",
+            metavar="FILE",
+            envvar="FRICTIONLAB_LOG",
+            show_envvar=True,
+            help="Append what the command does to FILE as JSON lines, one event a line "
+            "(- for stderr; docs/logging.md).",
+        ),
+    ] = None,
 ) -> None:
     """Friction compensation when only the position is measured: run, inspect and compare the
     Mitsunaga & Matsuo 2008 compensator and the velocity estimators it can use."""
     if ctx.invoked_subcommand is None:  # bare `frictionlab`: the help, and success
         typer.echo(ctx.get_help())
         raise typer.Exit()
+    _start_log(ctx, log_to)
+
+
+def _start_log(ctx: typer.Context, target: str | None) -> None:
+    """Open the --log (before the command does anything; one line and exit 2 if it cannot be
+    written) and record the command's start."""
+    from frictionlab import jsonlog
+
+    jsonlog.reset()
+    if not target:
+        return
+    try:
+        jsonlog.start(target)
+    except UserError as error:
+        source = ctx.get_parameter_source("log_to")
+        given = " (the FRICTIONLAB_LOG variable)" if source and source.name == "ENVIRONMENT" else ""
+        err(f"error: {error}{given}")
+        raise typer.Exit(2) from None
+    ctx.call_on_close(jsonlog.stop)
+    from pathlib import Path
+
+    from frictionlab.events import emit
+    from frictionlab.provenance import versions
+
+    emit(
+        log,
+        "command_start",
+        command=ctx.invoked_subcommand,
+        argv=["frictionlab", *sys.argv[1:]],
+        cwd=str(Path.cwd()),
+        versions=versions(),
+    )
 
 
 def main() -> int:
@@ -106,6 +175,9 @@ def main() -> int:
         command = ctx.command_path if ctx is not None else "frictionlab"
         message = error.format_message()  # type: ignore[attr-defined]
         err(f"error: {command}: {message} (see {command} --help)")
+        from frictionlab.jsonlog import late
+
+        late(log, "error", message=f"{command}: {message}", exit_status=2)
         return 2
     return code if isinstance(code, int) else 0
 

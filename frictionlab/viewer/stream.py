@@ -288,6 +288,9 @@ class Stream:
                 raise UserError(
                     f"{self.rrd}: could not write the recording ({err.__class__.__name__}: {err})"
                 ) from None
+            from frictionlab.files import written
+
+            written(self.rrd, "recording")
 
     def abort(self) -> None:
         """End the streams after a failure (or Ctrl-C): nothing is left under the .rrd's name,
