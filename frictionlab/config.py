@@ -309,15 +309,34 @@ def read_text(path: Path, what: str) -> str:
         raise UserError(f"{path}: cannot read {what} ({err.__class__.__name__}: {err})") from None
 
 
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"  # the first bytes of an HDF5 file (frictionlab's)
+
+
+def _scenario_source(path: Path) -> tuple[str, str]:
+    """(scenario text, where errors point) of a scenario file, or of a results file: the
+    scenario stored in it, which re-runs it."""
+    try:
+        with open(path, "rb") as f:
+            hdf5 = f.read(len(HDF5_SIGNATURE)) == HDF5_SIGNATURE
+    except OSError:
+        hdf5 = False  # read_text says why
+    if not hdf5:
+        return read_text(path, "scenario file"), str(path)
+    from frictionlab.results import load_run
+
+    return load_run(path, signals=False).scenario_text, f"{path}:scenario"
+
+
 def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
-    """Read, override and validate a scenario file."""
+    """Read, override and validate a scenario file, or the scenario stored in a results file
+    (`frictionlab run RUN.h5` re-runs it)."""
     path = Path(path)
-    text = read_text(path, "scenario file")
-    data, lines = parse_yaml(text, str(path))
+    text, where = _scenario_source(path)
+    data, lines = parse_yaml(text, where)
     applied = {}
     for assignment in overrides:
         applied[apply_override(data, assignment)] = assignment
-    scenario = validate(data, str(path), lines, applied)
+    scenario = validate(data, where, lines, applied)
     if enabled(log):  # the hash of the resolved text: the results file's scenario_sha256
         resolved = scenario_text(scenario).encode()
         emit(

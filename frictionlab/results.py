@@ -103,28 +103,31 @@ def _ordered(metrics: dict[str, float]) -> dict[str, float]:
     return dict(sorted(metrics.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))
 
 
-def _check_shapes(path, signals: dict[str, np.ndarray]) -> None:
+def _check_shapes(path, shapes: dict[str, tuple[int, ...]]) -> None:
     """Every signal has one row per time entry; the core ones (frictionlab.record) are there and
     one-dimensional. Anything else is a damaged file, said in one line."""
-    rows = signals["time"].shape
+    rows = shapes["time"]
     for name in CORE_NAMES:
-        if name not in signals:
+        if name not in shapes:
             raise UserError(f"{path}: no /signals/{name}: not a complete results file")
-        if signals[name].ndim != 1:
+        if len(shapes[name]) != 1:
             raise UserError(
-                f"{path}: /signals/{name} has shape {signals[name].shape}; expected "
+                f"{path}: /signals/{name} has shape {shapes[name]}; expected "
                 f"({rows[0]},), as /time"
             )
-    for name, values in signals.items():
-        if values.ndim not in (1, 2) or values.shape[:1] != rows[:1]:
+    for name, shape in shapes.items():
+        if len(shape) not in (1, 2) or shape[:1] != rows[:1]:
             raise UserError(
-                f"{path}: /signals/{name} has shape {values.shape}, /time {rows}: "
-                "a damaged results file"
+                f"{path}: /signals/{name} has shape {shape}, /time {rows}: a damaged results file"
             )
 
 
-def load_run(path: str | Path) -> Run:
-    """Read a results file: scenario text, status, metrics, signals (name → array)."""
+def load_run(path: str | Path, signals: bool = True) -> Run:
+    """Read a results file: scenario text, status, metrics, signals (name → array).
+
+    With `signals=False` only the attributes and each signal's shape (`Run.shapes`), units and
+    description are read, not the data: what `show` and `runs` need, in milliseconds whatever
+    the file's size."""
     import h5py
 
     path = Path(path)
@@ -142,7 +145,9 @@ def load_run(path: str | Path) -> Run:
             attrs={k: (v.decode() if isinstance(v, bytes) else v) for k, v in a.items()},
         )
         time = f["time"]
-        run.signals["time"] = time[()]
+        run.shapes["time"] = time.shape
+        if signals:
+            run.signals["time"] = time[()]
         run.info["time"] = Signal("time", "s", text(time.attrs.get("description", "")))
 
         def collect(name, obj):
@@ -150,32 +155,31 @@ def load_run(path: str | Path) -> Run:
                 return
             if obj.attrs.get("CLASS") == DIMENSION_SCALE:  # an axis: read with its signals
                 return
-            values = obj[()]
-            run.signals[name] = values
-            run.info[name] = _signal(name, obj, values, version)
+            run.shapes[name] = obj.shape
+            if signals:
+                run.signals[name] = obj[()]
+            run.info[name] = _signal(name, obj, obj.shape, version)
 
         f["signals"].visititems(collect)
-        run.rows = len(run.signals["time"])
-        _check_shapes(path, run.signals)
+        run.rows = run.shapes["time"][0] if run.shapes["time"] else 0
+        _check_shapes(path, run.shapes)
     return run
 
 
-def _signal(name: str, ds, values: np.ndarray, version: int) -> Signal:
+def _signal(name: str, ds, shape: tuple[int, ...], version: int) -> Signal:
     """What a dataset of a results file says of its signal: units, description, and for a 2-D
     one its axis (the dimension scale on its second dimension; version 1 had none)."""
     units, description = text(ds.attrs.get("units", "")), text(ds.attrs.get("description", ""))
-    if values.ndim != 2:
+    if len(shape) != 2:
         return Signal(name, units, description)
     axis = ds.dims[1][0] if len(ds.dims[1]) else None
     if axis is None:  # format_version 1: the basis of `weights` had no scale
-        return Signal(
-            name, units, description, values.shape[1], "basis" if name == "weights" else None
-        )
+        return Signal(name, units, description, shape[1], "basis" if name == "weights" else None)
     return Signal(
         name,
         units,
         description,
-        values.shape[1],
+        shape[1],
         axis.name.rsplit("/", 1)[-1],
         tuple(float(x) for x in axis[()]),
         text(axis.attrs.get("units", "")),

@@ -38,6 +38,7 @@ class Run:
     metrics: dict[str, float] = field(default_factory=dict)
     signals: dict[str, np.ndarray] = field(default_factory=dict)
     info: dict[str, Signal] = field(default_factory=dict)
+    shapes: dict[str, tuple[int, ...]] = field(default_factory=dict)  # of a file's signals
     attrs: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
     rows: int = 0

@@ -14,7 +14,13 @@ from frictionlab.cli.app import app, err, user_errors
 @app.command()
 @user_errors
 def run(
-    scenario: Annotated[Path, typer.Argument(metavar="SCENARIO", help="Scenario YAML file.")],
+    scenario: Annotated[
+        Path,
+        typer.Argument(
+            metavar="SCENARIO",
+            help="Scenario YAML file, or a results file (.h5): run the scenario stored in it.",
+        ),
+    ],
     overrides: options.Overrides = None,
     set_: options.Set = None,
     out: Annotated[
@@ -33,7 +39,8 @@ def run(
     rerun_connect: options.RerunConnect = None,
     rrd: options.Rrd = None,
 ) -> None:
-    """Simulate SCENARIO, print its metrics and save one HDF5 results file."""
+    """Simulate SCENARIO (a YAML file, or the scenario stored in a results file), print its
+    metrics and save one HDF5 results file."""
     from frictionlab.config import load_scenario
     from frictionlab.experiment import run_to_file
 

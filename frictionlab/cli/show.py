@@ -1,7 +1,8 @@
-"""`frictionlab show`: what a results file holds."""
+"""`frictionlab show`: what a results file holds, read from its attributes and shapes only."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated
 
@@ -16,19 +17,35 @@ from frictionlab.cli.app import app, user_errors
 def show(
     results: Annotated[Path, typer.Argument(metavar="RUN.h5", help="Results file.")],
     as_json: options.Json = False,
+    scenario_only: Annotated[
+        bool,
+        typer.Option(
+            "--scenario",
+            help="Print only the scenario that made the run, as YAML (for piping: "
+            "`frictionlab run RUN.h5` re-runs it as it is).",
+        ),
+    ] = False,
 ) -> None:
-    """Print a results file's status, metrics and signals."""
+    """Print a results file's status, metrics, signals (shapes, units), the versions that made
+    it and its scenario (YAML). No signal data is read: instant on a file of any size."""
     from frictionlab.results import load_run
 
-    run = load_run(results)
+    run = load_run(results, signals=False)
+    if scenario_only:
+        typer.echo(run.scenario_text, nl=False)
+        return
+    made_by = _versions(run.attrs.get("versions"))
     if as_json:
         summary = run.summary()
         summary.update(
             created=run.attrs.get("created"),
             scenario=run.scenario_text,
             frictionlab_version=run.attrs.get("frictionlab_version"),
+            versions=made_by,
+            wall_time=run.wall_time,
             signals={
-                k: {"shape": list(v.shape), "units": run.meta[k][0]} for k, v in run.signals.items()
+                k: {"shape": list(shape), "units": run.meta[k][0]}
+                for k, shape in run.shapes.items()
             },
         )
         text.echo_json(summary)
@@ -39,6 +56,20 @@ def show(
     )
     typer.echo(text.metrics(run))
     typer.echo("signals:")
-    for name, values in run.signals.items():
+    for name, shape in run.shapes.items():
         units, description = run.meta[name]
-        typer.echo(f"  {name:<24} {values.shape!s:<12} [{units}] {description}")
+        typer.echo(f"  {name:<24} {shape!s:<12} [{units}] {description}")
+    if made_by:
+        typer.echo("made by: " + ", ".join(f"{k} {v}" for k, v in made_by.items()))
+    typer.echo(f"scenario (frictionlab run {results} re-runs it; show --scenario prints it alone):")
+    for line in run.scenario_text.splitlines():
+        typer.echo(f"  {line}")
+
+
+def _versions(stored) -> dict:
+    """The `versions` attribute (JSON) as a dict; {} where it is missing or not JSON."""
+    try:
+        versions = json.loads(stored) if stored else {}
+    except (TypeError, ValueError):
+        return {}
+    return versions if isinstance(versions, dict) else {}
