@@ -112,8 +112,7 @@ def _check_shapes(path, shapes: dict[str, tuple[int, ...]]) -> None:
             raise UserError(f"{path}: no /signals/{name}: not a complete results file")
         if len(shapes[name]) != 1:
             raise UserError(
-                f"{path}: /signals/{name} has shape {shapes[name]}; expected "
-                f"({rows[0]},), as /time"
+                f"{path}: /signals/{name} has shape {shapes[name]}; expected ({rows[0]},), as /time"
             )
     for name, shape in shapes.items():
         if len(shape) not in (1, 2) or shape[:1] != rows[:1]:

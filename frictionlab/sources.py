@@ -140,17 +140,41 @@ def _check(where: str, t, y, v, label, unit: str, allow_irregular: bool) -> tupl
     return float(t[-1] - t[0]) / (t.size - 1), notes  # regular: the mean step is the sharper
 
 
+def csv_noise_std(y: np.ndarray) -> tuple[float, str]:
+    """(σ̂, how) of a log's measurement noise: a log carries no noise level, so it is estimated
+    from the record (frictionlab.noise_level), for the estimators that need one (kalman's r)."""
+    std, how = estimate_noise_std(y)
+    if not math.isfinite(std):
+        std, how = 0.0, how + "; taken as 0"
+    return std, how
+
+
+def base_data(
+    parsed, sample_time: float, samples: int, noise_std: float = 0.0
+) -> tuple[dict, float]:
+    """(scenario data an estimator's parameters may read, the noise std it is told) of a record
+    of `samples` at `sample_time`: a signal spec's noise, a results file's whole scenario
+    (`parsed`: the SignalSpec or Scenario), or for a CSV (None) the estimated `noise_std`."""
+    from frictionlab.scenario import Scenario
+
+    simulation = {"sample_time": sample_time, "duration": samples * sample_time}
+    if isinstance(parsed, Scenario):
+        base = parsed.to_dict()
+        base["simulation"] = {**base["simulation"], **simulation}
+        return base, parsed.noise.std
+    if parsed is not None:
+        return {"simulation": simulation, "noise": parsed.noise.model_dump()}, parsed.noise.std
+    return {"simulation": simulation, "noise": {"std": noise_std, "seed": 1}}, noise_std
+
+
 def _signal_source(path: Path) -> Source:
     from frictionlab.signals import load_signal
 
     spec, text = load_signal(path)
     t, y, v = spec.record()
     ts = spec.sample_time
-    base = {
-        "simulation": {"sample_time": ts, "duration": t.size * ts},
-        "noise": spec.noise.model_dump(),
-    }
-    return Source("signal", path, spec.name or path.stem, t, y, v, ts, text, spec.noise.std, base)
+    base, noise = base_data(spec, ts, t.size)
+    return Source("signal", path, spec.name or path.stem, t, y, v, ts, text, noise, base)
 
 
 def _results_source(path: Path, allow_irregular: bool) -> Source:
@@ -172,11 +196,8 @@ def _results_source(path: Path, allow_irregular: bool) -> Source:
         f"at the spacing of /time, {ts:.6g} s (the simulation ran at "
         f"{sc.simulation.sample_time:g} s)",
     )
-    base = sc.to_dict()
-    base["simulation"] = {**base["simulation"], "sample_time": ts, "duration": t.size * ts}
-    return Source(
-        "results", path, path.stem, t, y, v, ts, run.scenario_text, sc.noise.std, base, notes
-    )
+    base, noise = base_data(sc, ts, t.size)
+    return Source("results", path, path.stem, t, y, v, ts, run.scenario_text, noise, base, notes)
 
 
 def _csv_source(
@@ -238,19 +259,13 @@ def _csv_source(
     t, y = np.array(values["time"]), np.array(values["position"])
     v = np.array(values["velocity"]) if "velocity" in values else None
     ts, notes = _check(str(path), t, y, v, lambda i: lines[i], "line", allow_irregular)
-    # a log carries no noise level: estimate it, for the estimators that need one (kalman's r)
-    std, how = estimate_noise_std(y)
-    if not math.isfinite(std):
-        std, how = 0.0, how + "; taken as 0"
+    std, how = csv_noise_std(y)
     notes.append(
         f"measurement noise std estimated from the record: {std:.3g} m ({how}); "
         "estimators that need a noise level and are given none use it"
     )
-    base = {
-        "simulation": {"sample_time": ts, "duration": t.size * ts},
-        "noise": {"std": std, "seed": 1},
-    }
-    return Source("csv", path, path.stem, t, y, v, ts, "", std, base, notes)
+    base, noise = base_data(None, ts, t.size, std)
+    return Source("csv", path, path.stem, t, y, v, ts, "", noise, base, notes)
 
 
 def load_source(

@@ -14,6 +14,7 @@ from frictionlab.cli import (  # noqa: F401  (each declares its command)
     schema,
     show,
     validate,
+    verify,
     view,
 )
 from frictionlab.cli.app import app, main
