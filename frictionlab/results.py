@@ -131,18 +131,7 @@ def load_run(path: str | Path, signals: bool = True) -> Run:
 
     path = Path(path)
     with reading(path, FORMAT, FORMAT_VERSION, "results file") as (f, version):
-        a = f.attrs
-        run = Run(
-            scenario_text=text(a["scenario"]),
-            status=text(a["status"]),
-            diverged_at=float(a["diverged_at"]),
-            samples=int(a["samples"]),
-            diverged_reason=text(a.get("diverged_reason", "")),
-            wall_time=float(a["wall_time"]),
-            path=path,
-            metrics=_ordered({k: float(v) for k, v in f["metrics"].attrs.items()}),
-            attrs={k: (v.decode() if isinstance(v, bytes) else v) for k, v in a.items()},
-        )
+        run = _header(f, path)
         time = f["time"]
         run.shapes["time"] = time.shape
         if signals:
@@ -163,6 +152,30 @@ def load_run(path: str | Path, signals: bool = True) -> Run:
         run.rows = run.shapes["time"][0] if run.shapes["time"] else 0
         _check_shapes(path, run.shapes)
     return run
+
+
+def peek(path: str | Path) -> Run:
+    """A results file's attributes and metrics alone (no signal, no shape): the fastest look, for
+    listing many files (`frictionlab runs`)."""
+    path = Path(path)
+    with reading(path, FORMAT, FORMAT_VERSION, "results file") as (f, _):
+        return _header(f, path)
+
+
+def _header(f, path: Path) -> Run:
+    """The run an open results file describes in its attributes (scenario, status, metrics)."""
+    a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}  # once
+    return Run(
+        scenario_text=text(a["scenario"]),
+        status=text(a["status"]),
+        diverged_at=float(a["diverged_at"]),
+        samples=int(a["samples"]),
+        diverged_reason=text(a.get("diverged_reason", "")),
+        wall_time=float(a["wall_time"]),
+        path=path,
+        metrics=_ordered({k: float(v) for k, v in f["metrics"].attrs.items()}),
+        attrs=a,
+    )
 
 
 def _signal(name: str, ds, shape: tuple[int, ...], version: int) -> Signal:

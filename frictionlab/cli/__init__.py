@@ -11,6 +11,7 @@ from frictionlab.cli import (  # noqa: F401  (each declares its command)
     plot,
     report,
     run,
+    runs,
     schema,
     show,
     validate,
