@@ -1,6 +1,6 @@
 """An index of the results files under a folder (`frictionlab runs`): one entry per file, read from
-its attributes (no signal data: `results.peek`; 3–5 ms a file), filtered by the stored scenario's values, sorted by a
-metric. A file that cannot be read is an entry that says why, never an error.
+its attributes (no signal data: `results.peek`, 3–5 ms a file), filtered by the stored scenario's
+values, sorted by a metric. A file that cannot be read is an entry that says why, never an error.
 """
 
 from __future__ import annotations
