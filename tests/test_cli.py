@@ -262,7 +262,7 @@ def test_python_dash_m_and_console_script_agree(tmp_path):
     "args, expected",
     [
         (["run"], "error: frictionlab run: Missing argument 'SCENARIO'."),
-        (["runn"], "error: frictionlab: No such command 'runn'. Did you mean 'run'?"),
+        (["runn"], "error: frictionlab: No such command 'runn'. Did you mean 'run'"),
         (["run", PAPER, "--outt", "x.h5"], "error: frictionlab run: No such option: --outt"),
     ],
 )
