@@ -195,6 +195,27 @@ def test_estimate_files_are_verified_estimates_internals_and_the_record(files, t
     assert [d.name for d in verify(changed).deviations] == [internals[0]]
 
 
+def test_an_estimate_of_a_csv_log_is_verified_on_its_stored_record(tmp_path):
+    """A CSV's record is the one stored in the estimate file (the CSV may be gone), and kalman's
+    measurement variance comes from the noise level estimated from it, again."""
+    t = np.arange(4000) * 0.001
+    y = np.sin(2 * np.pi * t) + np.random.default_rng(5).normal(0, 1e-3, t.size)
+    csv = tmp_path / "log.csv"
+    csv.write_text(
+        "time,position\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t.tolist(), y.tolist()))
+    )
+    out = tmp_path / "csv.h5"
+    assert invoke("estimate", csv, "-e", "kalman", "-e", "levant", "--out", out).exit_code == 0
+    csv.unlink()
+    report = verify(out)
+    assert report.identical, report.lines()
+    assert report.what == "2 estimator(s) re-run on log (4000 samples, csv)"
+    changed = copy(out, tmp_path / "csv2.h5")
+    nudge(changed, "input/position", 2000, steps=1_000_000)  # moves the record, and so v̂
+    names = [d.name for d in verify(changed).deviations]
+    assert "estimates/kalman" in names and "input/position" not in names  # not re-made
+
+
 def test_json_output(files, tmp_path):
     changed = copy(files[0], tmp_path / "j.h5")
     nudge(changed, "signals/position", 10)
