@@ -6,6 +6,7 @@ import json
 import logging
 import math
 import os
+import re
 import subprocess
 import sys
 from datetime import datetime
@@ -39,9 +40,11 @@ def test_a_run_logs_what_it_did_and_prints_as_before(tmp_path):
     plain = invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", tmp_path / "plain.h5")
     logged = invoke("--log", log, "run", CONFIGS / "full-state.yaml", *SHORT, "--out", out)
     assert logged.exit_code == 0, logged.stderr
-    assert logged.stdout.replace(str(out), "X") == plain.stdout.replace(
-        str(tmp_path / "plain.h5"), "X"
-    )
+
+    def printed(result, path):  # but for the output's name and the loop's wall time
+        return re.sub(r"[0-9.]+ s wall", "", result.stdout.replace(str(path), "X"))
+
+    assert printed(logged, out) == printed(plain, tmp_path / "plain.h5")
     records = events(log)
     names = [r["event"] for r in records]
     assert names[0] == "command_start" and names[-1] == "command_finished"
