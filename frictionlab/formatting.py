@@ -19,11 +19,14 @@ def json_number(x: Any) -> Any:
 
 
 def jsonable(data: Any) -> Any:
-    """`data` with every non-finite float replaced by None, through dicts, lists and tuples."""
+    """`data` with every non-finite float replaced by None, through dicts, lists and tuples (and
+    numpy arrays and scalars, as lists and numbers)."""
     if isinstance(data, dict):
         return {k: jsonable(v) for k, v in data.items()}
     if isinstance(data, (list, tuple)):
         return [jsonable(v) for v in data]
+    if hasattr(data, "tolist"):  # numpy
+        return jsonable(data.tolist())
     return json_number(data)
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import sys
 from datetime import UTC, datetime
 from pathlib import Path
@@ -23,6 +22,7 @@ from typing import Any
 
 from frictionlab.errors import UserError
 from frictionlab.files import check_name_lengths, first_line
+from frictionlab.formatting import jsonable
 
 ENV = "FRICTIONLAB_LOG"  # the default of --log
 ROOT = logging.getLogger("frictionlab")
@@ -34,24 +34,10 @@ _target: str | None = None  # what the last `start` opened (`worker_options`, `l
 
 
 def _plain(value: Any) -> Any:
-    """What json cannot encode by itself: numpy scalars and arrays, paths, sets."""
-    if hasattr(value, "tolist"):  # numpy
-        return value.tolist()
-    if isinstance(value, (set, frozenset, tuple)):
-        return list(value)
+    """What json cannot encode by itself (after `jsonable`): paths, sets, anything else as text."""
+    if isinstance(value, (set, frozenset)):
+        return sorted(value, key=str)
     return str(value)
-
-
-def _finite(data: Any) -> Any:
-    if isinstance(data, float):
-        return data if math.isfinite(data) else None
-    if isinstance(data, dict):
-        return {str(k): _finite(v) for k, v in data.items()}
-    if isinstance(data, (list, tuple)):
-        return [_finite(v) for v in data]
-    if hasattr(data, "tolist"):
-        return _finite(data.tolist())
-    return data
 
 
 class JsonLines(logging.Formatter):
@@ -69,7 +55,7 @@ class JsonLines(logging.Formatter):
             line.update(level=record.levelname, message=record.getMessage())
         for key, value in (getattr(record, "fields", None) or {}).items():
             line[f"{key}_" if key in RESERVED else key] = value
-        return json.dumps(_finite(line), default=_plain, allow_nan=False, ensure_ascii=False)
+        return json.dumps(jsonable(line), default=_plain, allow_nan=False, ensure_ascii=False)
 
 
 def start(target: str | Path) -> None:
