@@ -1,0 +1,144 @@
+"""The one engine that runs a plan's rows: batches to an executor, outcomes back, recorded.
+
+`compare` and `sweep` both run through `execute`. The parent compiles each distinct kernel once
+(workers then load it from the disk cache), cuts the rows still to run into batches of about
+BATCH_SAMPLES samples (one run of the paper's example is a batch of its own: the pipe costs
+~1 ms, a run ~70 ms), keeps a few batches per worker in flight, and as each comes back records
+its outcomes (the sweep file is rewritten then, so a kill loses only the batches in flight),
+emits a `point_finished` event per run and calls `on_outcome`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures.process import BrokenProcessPool
+
+from frictionlab.errors import UserError
+from frictionlab.events import emit
+from frictionlab.sweep.plan import Plan, PlannedRow
+from frictionlab.sweep.store import SweepFile
+from frictionlab.sweep.worker import Job, warm
+
+log = logging.getLogger(__name__)
+
+BATCH_SAMPLES = 200_000  # samples of loop per batch (≈ 0.05 s): IPC stays a few % of a batch
+MAX_BATCH = 64
+AHEAD = 2  # batches in flight per worker
+
+OnOutcome = Callable[[PlannedRow, dict], None]
+
+
+def batch_size(plan: Plan, todo: int, workers: int) -> int:
+    """Rows per batch: about BATCH_SAMPLES samples of loop, and at least 4 batches a worker."""
+    sim = plan.base.simulation
+    size = max(1, min(MAX_BATCH, BATCH_SAMPLES // max(1, sim.samples * sim.substeps)))
+    return max(1, min(size, todo // (4 * max(1, workers))))
+
+
+def _batches(rows: list[PlannedRow], size: int) -> Iterator[list[PlannedRow]]:
+    for i in range(0, len(rows), size):
+        yield rows[i : i + size]
+
+
+def make_executor(
+    kind: str, workers: int | None, todo: int, plan: Plan, scheduler: str | None = None
+):
+    """The executor for `kind` ("local" or "dask"): `workers` = 1 (or a single row) runs
+    here; more, a spawned pool (default: min(rows, CPUs))."""
+    import os
+
+    from frictionlab.sweep.executors import Dask, Inline, Pool
+
+    if workers is not None and workers < 1:
+        raise UserError(f"--workers must be >= 1 (got {workers})")
+    if kind == "dask":
+        if scheduler is None:
+            raise UserError("--executor dask needs --scheduler tcp://HOST:PORT")
+        return Dask(scheduler)
+    if kind != "local":
+        raise UserError(f"--executor {kind}: expected local or dask")
+    if scheduler is not None:
+        raise UserError("--scheduler is for --executor dask")
+    n = min(max(todo, 1), os.cpu_count() or 1) if workers is None else workers
+    if n == 1 or todo <= 1:
+        return Inline()
+    return Pool(n, [sc.to_dict() for sc in plan.kernels.values()])
+
+
+def execute(
+    plan: Plan,
+    executor,
+    *,
+    store: SweepFile | None = None,
+    skip: Iterable[int] = (),
+    force_files: bool = False,
+    on_outcome: OnOutcome | None = None,
+    notify=None,
+) -> dict[int, dict]:
+    """Run the rows of `plan` not in `skip` on `executor`; return row → outcome (status,
+    diverged_at, samples, wall_time, metrics). `store` is written after each batch that comes
+    back (and once before the first, so that a sweep file exists from the start)."""
+    skip = set(skip)
+    todo = [r for r in plan.rows if r.index not in skip]
+    warm(plan.kernels.values(), notify)  # a compile happens here, once
+    if store is not None:
+        store.write()
+    size = batch_size(plan, len(todo), executor.workers)
+    batches = _batches(todo, size)
+    ahead = AHEAD * executor.workers if executor.workers > 1 else 1
+    results: dict[int, dict] = {}
+    with executor:
+        in_flight: set = set()
+
+        def submit() -> None:
+            batch = next(batches, None)
+            if batch is not None:
+                in_flight.add(executor.submit([_job(plan, r, force_files) for r in batch]))
+
+        for _ in range(ahead):
+            submit()
+        while in_flight:
+            done, in_flight = executor.wait(in_flight)
+            arrived = []
+            for future in done:
+                arrived.extend(_result(future))
+                submit()
+            for o in arrived:
+                results[o["row"]] = o
+            if store is not None and arrived:
+                store.add(arrived)
+                store.write()
+            for o in arrived:
+                row = plan.rows[o["row"]]
+                _event(plan, row, o)
+                if on_outcome is not None:
+                    on_outcome(row, o)
+    return results
+
+
+def _job(plan: Plan, row: PlannedRow, force: bool) -> Job:
+    return (row.index, plan.row_data(row), str(row.results) if row.results else None, force)
+
+
+def _result(future) -> list[dict]:
+    try:
+        return future.result()
+    except BrokenProcessPool:
+        raise UserError(
+            "a worker process died (out of memory, or killed); the points finished so far are kept"
+        ) from None
+
+
+def _event(plan: Plan, row: PlannedRow, o: dict) -> None:
+    emit(
+        log,
+        "point_finished",
+        index=row.index,
+        values=plan.labels(row.point),
+        seed=row.seed,
+        status=o["status"],
+        diverged_at=o["diverged_at"],
+        metrics=o["metrics"],
+        wall_time=o["wall_time"],
+    )
