@@ -1,35 +1,33 @@
 """Run one scenario once per estimator variant (and per noise seed), in parallel; tabulate.
 
-Each run is the scenario with its estimator section replaced by the variant's ({kind, **fields}),
-validated like any scenario; a noisy scenario (noise.std > 0) with `seeds = N` runs the seeds
-noise.seed … noise.seed + N − 1, a noise-free one runs once. Runs go to worker processes started
-with 'spawn' (numba and fork do not mix), which receive the scenario as YAML text and write their
-own results file; the parent compiles each kernel first, so workers load it from the disk cache.
+A comparison is a sweep over the estimator axis (frictionlab.sweep): the same plan, engine and
+workers, with one results file kept per run. Each run is the scenario with its estimator section
+replaced by the variant's ({kind, **fields}), validated like any scenario; a noisy scenario
+(noise.std > 0) with `seeds = N` runs the seeds noise.seed … noise.seed + N − 1, a noise-free one
+runs once. Runs go to worker processes started with 'spawn' (numba and fork do not mix), which
+receive the scenario as data and write their own results file; the parent compiles each kernel
+first, so workers load it from the disk cache.
 
-Aggregates over seeds (`Row.stats`): mean and sample standard deviation (ddof = 1; NaN for one
-value) over the runs that did NOT diverge, NaN values (an empty steady window) ignored; `diverged`
-counts the others, whose `diverged_at` is averaged the same way. A variant whose runs all diverged
-has NaN metrics: a diverged run's metrics (kept in its file) cover only the samples before the
-blow-up and would not compare with the others.
+Aggregates over seeds (`Row.stats`) follow frictionlab.sweep.aggregate: mean and sample standard
+deviation (ddof = 1; NaN for one value) over the runs that did NOT diverge, NaN values (an empty
+steady window) ignored; `diverged` counts the others, whose `diverged_at` is averaged the same
+way. A variant whose runs all diverged has NaN metrics: a diverged run's metrics (kept in its
+file) cover only the samples before the blow-up and would not compare with the others.
 """
 
 from __future__ import annotations
 
-import math
-import multiprocessing
-import os
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import numpy as np
 
 from frictionlab.errors import UserError
 from frictionlab.files import stamped_path
 from frictionlab.formatting import json_number as _clean
 from frictionlab.scenario import Scenario
-from frictionlab.variants import Variant, parse_variants, with_variant
+from frictionlab.sweep import aggregate
+from frictionlab.sweep.grid import Axis
+from frictionlab.variants import Variant, parse_variants
 
 COLUMNS = (
     "rms_error",
@@ -85,15 +83,11 @@ class Row:
 
     @property
     def status(self) -> str:
-        if len(self.runs) == 1:
-            return self.runs[0].status
-        return f"{self.diverged}/{len(self.runs)} diverged" if self.diverged else "ok"
+        return aggregate.status([vars(r) for r in self.runs])
 
     def stats(self, metric: str) -> tuple[float, float]:
         """(mean, std) of `metric` over the runs that did not diverge (see the module docstring)."""
-        if metric == "diverged_at":
-            return _mean_std([r.diverged_at for r in self.runs if r.diverged])
-        return _mean_std([r.metrics.get(metric, math.nan) for r in self.runs if not r.diverged])
+        return aggregate.stats([vars(r) for r in self.runs], metric)
 
     def summary(self) -> dict:
         mean_std = lambda m: dict(zip(("mean", "std"), map(_clean, self.stats(m))))  # noqa: E731
@@ -136,13 +130,6 @@ class Comparison:
         }
 
 
-def _mean_std(values: Iterable[float]) -> tuple[float, float]:
-    a = np.asarray([v for v in values if not math.isnan(v)], dtype=float)
-    if a.size == 0:
-        return math.nan, math.nan
-    return float(a.mean()), float(a.std(ddof=1)) if a.size > 1 else math.nan
-
-
 def default_folder(name: str, root: str | Path = "runs") -> Path:
     """runs/compare-<name>-<YYYYMMDD-HHMMSS>/, with -2, -3 … when that folder exists."""
     return stamped_path(f"compare-{name}", root, suffix="")
@@ -162,53 +149,9 @@ def seed_list(scenario: Scenario, seeds: int) -> list[int | None]:
     return [scenario.noise.seed + i for i in range(seeds)]
 
 
-def plan(
-    scenario: Scenario, variants: list[Variant], seeds: list[int | None], folder: Path
-) -> list[tuple[Variant, int | None, Scenario, Path]]:
-    """(variant, seed, validated scenario, results path) of every run; errors before any run."""
-    base = scenario.to_dict()
-    runs = []
-    for variant in variants:
-        checked = with_variant(base, variant)
-        for seed in seeds:
-            data = checked.to_dict()
-            if seed is not None:
-                data["noise"] = {**data["noise"], "seed": seed}
-            sc = Scenario.model_validate(data)
-            suffix = f"-seed{seed}" if seed is not None and len(seeds) > 1 else ""
-            runs.append((variant, seed, sc, folder / f"{scenario.name}-{variant.slug}{suffix}.h5"))
-    return runs
-
-
-def _run_one(text: str, where: str, path: str, force: bool) -> dict:
-    """Worker: simulate the scenario in `text`, save its results file, return its summary."""
-    from frictionlab.config import scenario_from_text
-    from frictionlab.results import save_run
-    from frictionlab.simulate import simulate
-
-    run = simulate(scenario_from_text(text, where))
-    save_run(run, path, force=force)
-    return {
-        "status": run.status,
-        "diverged_at": run.diverged_at,
-        "samples": run.samples,
-        "wall_time": run.wall_time,
-        "metrics": dict(run.metrics),
-    }
-
-
-def warm_up(scenarios: Iterable[Scenario], notify: Notify | None = None) -> None:
-    """Compile (or load) each distinct kernel once, here, by simulating one sample of it."""
-    from frictionlab.simulate import kernel_key, simulate
-
-    done = set()
-    for sc in scenarios:
-        key = kernel_key(sc)
-        if key in done:
-            continue
-        done.add(key)
-        sim = sc.simulation.model_copy(update={"duration": sc.simulation.sample_time})
-        simulate(sc.model_copy(update={"simulation": sim}), notify=notify)
+def estimator_axis(variants: Sequence[Variant]) -> Axis:
+    """The sweep axis of a comparison: the variants, errors naming `--estimator KIND:…`."""
+    return Axis("estimator", tuple(variants), "list", "", "--estimator")
 
 
 def compare(
@@ -221,64 +164,83 @@ def compare(
     force: bool = False,
     notify: Notify | None = None,
     on_run: Callable[[RunResult], None] | None = None,
+    executor: str = "local",
+    scheduler: str | None = None,
 ) -> Comparison:
     """Run `scenario` once per variant (and seed) in worker processes; one results file per run.
 
     `specs`: `KIND[:key=value,…]` strings or `Variant`s. `folder`: where the files go (default
     `default_folder`). `workers`: processes (default min(runs, cpu count); 1 runs here, in this
-    process). `on_run(result)` is called in this process as each run finishes (any order); the
-    returned `Comparison` lists every run in variant order with its results file's path.
+    process); `executor="dask"` with `scheduler` sends them to a Dask cluster instead.
+    `on_run(result)` is called in this process as each run finishes (any order); the returned
+    `Comparison` lists every run in variant order with its results file's path.
     """
-    from frictionlab.config import scenario_text
     from frictionlab.files import check_writable
+    from frictionlab.sweep.engine import execute, make_executor
+    from frictionlab.sweep.plan import build
 
     if workers is not None and workers < 1:
         raise UserError(f"--workers must be >= 1 (got {workers})")
     variants = parse_variants(specs)
     seed_values = seed_list(scenario, seeds)
     folder = Path(folder) if folder is not None else default_folder(scenario.name)
-    todo = plan(scenario, variants, seed_values, folder)
-    for *_, path in todo:
-        check_writable(path, force)
+    plan = build(scenario, [estimator_axis(variants)], seeds=seeds, keep=folder)
+    for row in plan.rows:
+        assert row.results is not None  # kept: build was given a folder
+        check_writable(row.results, force)
     notes = []
     if seeds > 1 and seed_values == [None]:
         notes.append(
             f"noise-free scenario (noise.std = 0): each variant runs once; --seeds {seeds} "
             "would repeat identical runs"
         )
-    rows = {v.slug: Row(v) for v in variants}
-    result = Comparison(scenario, folder, seed_values, list(rows.values()), notes)
-    warm_up((sc for _, _, sc, _ in todo), notify)
+    runner = make_executor(executor, workers, len(plan.rows), plan, scheduler)
     folder.mkdir(parents=True, exist_ok=True)
-
-    workers = min(len(todo), os.cpu_count() or 1) if workers is None else workers
     finished: dict[int, RunResult] = {}
 
-    def done(i: int, out: dict) -> None:
-        variant, seed, _, path = todo[i]
-        finished[i] = RunResult(variant, seed, path, **out)
+    def done(row, out: dict) -> None:
+        variant = plan.values(row.point)["estimator"]
+        finished[row.index] = RunResult(
+            variant,
+            row.seed,
+            row.results,
+            out["status"],
+            out["diverged_at"],
+            out["samples"],
+            out["wall_time"],
+            out["metrics"],
+        )
         if on_run is not None:
-            on_run(finished[i])
+            on_run(finished[row.index])
 
-    jobs = [
-        (scenario_text(sc), f"{path.name}:scenario", str(path), force) for _, _, sc, path in todo
-    ]
-    if workers == 1:
-        for i, job in enumerate(jobs):
-            done(i, _run_one(*job))
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(_run_one, *job): i for i, job in enumerate(jobs)}
-            try:
-                for future in as_completed(futures):
-                    done(futures[future], future.result())
-            except BaseException:
-                pool.shutdown(wait=True, cancel_futures=True)
-                raise
+    execute(plan, runner, force_files=force, on_outcome=done, notify=notify)
+    rows = {v.slug: Row(v) for v in variants}
     for i in sorted(finished):
-        rows[todo[i][0].slug].runs.append(finished[i])
-    return result
+        rows[finished[i].variant.slug].runs.append(finished[i])
+    return Comparison(scenario, folder, seed_values, list(rows.values()), notes)
+
+
+def for_viewing(runs: list[RunResult], limit: int | None = None) -> tuple[list[RunResult], str]:
+    """The runs one recording can hold (viewer.MAX_RUNS): all when they fit, else the first seed
+    of each variant, else the first `limit` variants; and a note of what was left out ("" when
+    nothing was)."""
+    from frictionlab.viewer.stream import MAX_RUNS
+
+    limit = MAX_RUNS if limit is None else limit
+    if len(runs) <= limit:
+        return runs, ""
+    first: dict[str, RunResult] = {}
+    for r in runs:
+        first.setdefault(r.variant.slug, r)
+    chosen = list(first.values())
+    note = f"{len(runs) - len(chosen)} runs of other seeds"
+    if len(chosen) > limit:
+        note = f"{len(runs) - limit} runs ({len(chosen) - limit} variants and the other seeds)"
+        chosen = chosen[:limit]
+    return (
+        chosen,
+        f"a recording holds at most {limit} runs: showing {len(chosen)}, leaving out {note}",
+    )
 
 
 def show(
@@ -291,16 +253,20 @@ def show(
     notify: Notify | None = None,
 ) -> None:
     """The runs of a comparison overlaid in a Rerun viewer and/or an .rrd, each named after its
-    scenario, variant and seed."""
+    scenario, variant and seed; more than a recording holds: one seed per variant (`for_viewing`),
+    and `notify` hears what was left out."""
     from frictionlab.results import load_run
     from frictionlab.viewer import show_runs
 
     name = result.scenario.name
+    chosen, note = for_viewing(result.runs)
+    if note and notify is not None:
+        notify(f"note: {note}")
     titles = [
         f"{name} {r.variant.label}" + (f" seed {r.seed}" if r.seed is not None else "")
-        for r in result.runs
+        for r in chosen
     ]
-    runs = [load_run(r.path) for r in result.runs]
+    runs = [load_run(r.path) for r in chosen]
     show_runs(
         runs, spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify, titles=titles
     )

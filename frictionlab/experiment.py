@@ -9,7 +9,7 @@ from frictionlab.files import check_writable
 from frictionlab.results import default_path, save_run
 from frictionlab.run import Run
 from frictionlab.scenario import Scenario
-from frictionlab.simulate import Notify, simulate
+from frictionlab.simulate import Notify, OnChunk, simulate
 
 
 def run_to_file(
@@ -21,6 +21,8 @@ def run_to_file(
     spawn: bool = False,
     connect: str | None = None,
     rrd: str | Path | None = None,
+    on_chunk: OnChunk | None = None,
+    chunk_seconds: float | None = None,
 ) -> Run:
     """Simulate `scenario` and save its results file at `path` (default
     `runs/<name>-<time>.h5`); an existing file is replaced only with `force`.
@@ -29,11 +31,12 @@ def run_to_file(
     chunk at a time; with `rrd` it is also saved as a Rerun recording. Every output is checked
     before anything runs. A failure or a Ctrl-C leaves no recording; a viewer that goes away costs
     nothing but the viewer (the results file is saved). `notify` hears of a first-time compile and
-    of a lost viewer."""
+    of a lost viewer. Without a viewer, `on_chunk` and `chunk_seconds` go to `simulate` (a
+    progress bar)."""
     path = Path(path) if path is not None else default_path(scenario.name)
     check_writable(path, force)
     if not (spawn or connect is not None or rrd is not None):
-        run = simulate(scenario, notify=notify)
+        run = simulate(scenario, notify=notify, on_chunk=on_chunk, chunk_seconds=chunk_seconds)
         save_run(run, path, force=force)
         return run
     from frictionlab.viewer import Live  # rerun is imported only here

@@ -4,7 +4,16 @@
 command on it. `main` is the console entry point.
 """
 
-from frictionlab.cli import compare, estimate, listing, run, show, validate, view  # noqa: F401
+from frictionlab.cli import (  # noqa: F401
+    compare,
+    estimate,
+    listing,
+    run,
+    show,
+    sweep,
+    validate,
+    view,
+)
 from frictionlab.cli.app import app, main
 
 __all__ = ["app", "main"]

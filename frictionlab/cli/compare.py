@@ -56,7 +56,9 @@ def compare(
     from frictionlab.compare import compare as run_compare
     from frictionlab.compare import seed_list, show
     from frictionlab.config import load_scenario
+    from frictionlab.progress import Bar, wanted
     from frictionlab.variants import parse_variants
+    from frictionlab.viewer.stream import MAX_RUNS
 
     assignments = options.overrides(overrides, set_)
     for assignment in assignments:
@@ -72,23 +74,29 @@ def compare(
     if viewing:  # checked before running; rerun is imported only to log
         from frictionlab.viewer import check
 
-        check(rerun, rerun_connect, rrd, force, runs=len(variants) * len(seed_list(sc, seeds)))
+        # more runs than a recording holds: one seed per variant, or the first variants
+        shown = min(len(variants) * len(seed_list(sc, seeds)), MAX_RUNS)
+        check(rerun, rerun_connect, rrd, force, runs=shown)
+    total = len(variants) * len(seed_list(sc, seeds))
+    bar = Bar(total, enabled=wanted(quiet, as_json), description="compare")
 
     def on_run(r):
+        bar.advance(diverged=r.diverged)
         if chatty:
             seed = f" seed {r.seed}" if r.seed is not None else ""
-            err(f"  {r.variant.label}{seed}: {r.status} ({r.wall_time:.2f} s) → {r.path}")
+            bar.log(f"  {r.variant.label}{seed}: {r.status} ({r.wall_time:.2f} s) → {r.path}")
 
-    result = run_compare(
-        sc,
-        variants,
-        folder=out,
-        seeds=seeds,
-        workers=workers,
-        force=force,
-        notify=None if quiet else err,
-        on_run=on_run,
-    )
+    with bar:
+        result = run_compare(
+            sc,
+            variants,
+            folder=out,
+            seeds=seeds,
+            workers=workers,
+            force=force,
+            notify=None if quiet else bar.log,
+            on_run=on_run,
+        )
     if viewing:
         show(result, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)
     if as_json:

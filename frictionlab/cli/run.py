@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from frictionlab.cli import options, text
-from frictionlab.cli.app import app, err, user_errors
+from frictionlab.cli.app import app, user_errors
 
 
 @app.command()
@@ -36,17 +36,23 @@ def run(
     """Simulate SCENARIO, print its metrics and save one HDF5 results file."""
     from frictionlab.config import load_scenario
     from frictionlab.experiment import run_to_file
+    from frictionlab.progress import run_bar
 
     sc = load_scenario(scenario, options.overrides(overrides, set_))
-    result = run_to_file(
-        sc,
-        out,
-        force=force,
-        notify=None if quiet else err,
-        spawn=rerun,
-        connect=rerun_connect,
-        rrd=rrd,
-    )
+    viewing = rerun or rerun_connect is not None or rrd is not None
+    bar, on_chunk, chunk_seconds = run_bar(sc, quiet or as_json or viewing)
+    with bar:
+        result = run_to_file(
+            sc,
+            out,
+            force=force,
+            notify=None if quiet else bar.log,
+            spawn=rerun,
+            connect=rerun_connect,
+            rrd=rrd,
+            on_chunk=on_chunk,
+            chunk_seconds=chunk_seconds,
+        )
     if as_json:
         text.echo_json(result.summary())
     elif not quiet:

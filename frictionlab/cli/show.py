@@ -14,11 +14,21 @@ from frictionlab.cli.app import app, user_errors
 @app.command()
 @user_errors
 def show(
-    results: Annotated[Path, typer.Argument(metavar="RUN.h5", help="Results file.")],
+    results: Annotated[
+        Path, typer.Argument(metavar="RUN.h5", help="Results file (or a sweep file).")
+    ],
     as_json: options.Json = False,
 ) -> None:
-    """Print a results file's status, metrics and signals."""
+    """Print a results file's status, metrics and signals (a sweep file's table per point)."""
+    from frictionlab.hdf5 import file_format
     from frictionlab.results import load_run
+    from frictionlab.sweep.store import FORMAT as SWEEP_FORMAT
+
+    if file_format(results) == SWEEP_FORMAT:
+        from frictionlab.cli.sweep import show_sweep
+
+        show_sweep(results, as_json)
+        return
 
     run = load_run(results)
     if as_json:

@@ -1,0 +1,279 @@
+"""`frictionlab sweep`: one scenario over grids of values (and seeds), one sweep file, one table."""
+
+from __future__ import annotations
+
+import shlex
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from frictionlab.cli import options, text
+from frictionlab.cli.app import app, err, user_errors
+from frictionlab.formatting import jsonable
+
+COLUMNS = ("rms_error", "rms_error_steady", "rms_velocity_error", "control_variation")
+
+Grid = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--grid",
+        "-g",
+        metavar="PATH=VALUES",
+        help="An axis: PATH=1,10,100 | PATH=lin:START:STOP:NUM | PATH=log:START:STOP:NUM | "
+        "estimator=KIND[:k=v,…],… (repeatable; the product of the axes, or --zip).",
+        show_default=False,
+    ),
+]
+
+
+def resume_command(
+    scenario: Path,
+    assignments: list[str],
+    grids: list[str],
+    zip_: bool,
+    seeds: int,
+    workers: int | None,
+    out: Path,
+    keep: Path | None,
+    executor: str,
+    scheduler: str | None,
+) -> str:
+    """The command that runs (or resumes) this sweep into `out` (never with --force)."""
+    args = ["frictionlab", "sweep", str(scenario)]
+    args += [f"--set={a}" for a in assignments] + [f"--grid={g}" for g in grids]
+    if zip_:
+        args.append("--zip")
+    if seeds != 1:
+        args.append(f"--seeds={seeds}")
+    if workers is not None:
+        args.append(f"--workers={workers}")
+    if keep is not None:
+        args.append(f"--keep-signals={keep}")
+    if executor != "local":
+        args += [f"--executor={executor}", f"--scheduler={scheduler}"]
+    return shlex.join([*args, f"--out={out}"])
+
+
+@app.command()
+@user_errors
+def sweep(
+    scenario: Annotated[Path, typer.Argument(metavar="SCENARIO", help="Scenario YAML file.")],
+    overrides: options.Overrides = None,
+    grid: Grid = None,
+    zip_: Annotated[
+        bool,
+        typer.Option(
+            "--zip",
+            help="Pair the grids' i-th values (equal lengths) instead of taking their product.",
+        ),
+    ] = False,
+    seeds: Annotated[
+        int,
+        typer.Option(
+            "--seeds",
+            metavar="N",
+            help="Noisy points: run the noise seeds seed … "
+            "seed+N−1; aggregates are mean ± std. Noise-free points run once.",
+        ),
+    ] = 1,
+    set_: options.Set = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers",
+            metavar="N",
+            help="Local worker processes (default: min(runs, CPUs); 1 runs here).",
+        ),
+    ] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="FILE.h5",
+            help="The sweep file (default: runs/sweep-<name>-<time>.h5). An existing one "
+            "of the same sweep is resumed.",
+        ),
+    ] = None,
+    keep_signals: Annotated[
+        Path | None,
+        typer.Option("--keep-signals", metavar="DIR", help="Keep one results file per run in DIR."),
+    ] = None,
+    executor: Annotated[
+        str, typer.Option("--executor", metavar="local|dask", help="Where the runs go.")
+    ] = "local",
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler", metavar="tcp://HOST:PORT", help="The Dask scheduler (--executor dask)."
+        ),
+    ] = None,
+    as_json: options.Json = False,
+    force: options.Force = False,
+    quiet: options.Quiet = False,
+) -> None:
+    """Run SCENARIO at every point of the --grid axes (and seed); record every run in one sweep
+    file as it finishes, and print a table per point."""
+    from frictionlab.config import load_scenario
+    from frictionlab.progress import Bar, wanted
+    from frictionlab.sweep.run import SweepInterrupted, default_path
+    from frictionlab.sweep.run import sweep as run_sweep
+
+    assignments = options.overrides(overrides, set_)
+    sc = load_scenario(scenario, assignments)
+    path = out if out is not None else default_path(sc.name)
+    command = resume_command(
+        scenario,
+        assignments,
+        grid or [],
+        zip_,
+        seeds,
+        workers,
+        path,
+        keep_signals,
+        executor,
+        scheduler,
+    )
+    chatty = not (as_json or quiet)
+    bars: list[Bar] = []
+
+    def on_start(plan, done: int) -> None:
+        if chatty and done:
+            err(f"resuming {path}: {done} of {len(plan.rows)} runs done")
+        bar = Bar(len(plan.rows), done=done, enabled=wanted(quiet, as_json), description="sweep")
+        bars.append(bar.__enter__())
+
+    def on_outcome(row, outcome: dict) -> None:
+        bars[0].advance(diverged=outcome["status"] == "diverged")
+
+    try:
+        result = run_sweep(
+            sc,
+            grid or [],
+            zip_=zip_,
+            seeds=seeds,
+            out=path,
+            keep=keep_signals,
+            workers=workers,
+            executor=executor,
+            scheduler=scheduler,
+            force=force,
+            notify=None if quiet else err,
+            on_start=on_start,
+            on_outcome=on_outcome,
+            command=command,
+        )
+    except SweepInterrupted as stop:
+        for bar in bars:
+            bar.__exit__(None, None, None)
+        err(f"interrupted: {stop.done} of {stop.planned} runs done, saved in {stop.path}")
+        err(f"resume with: {command}")
+        raise typer.Exit(130) from None
+    finally:
+        for bar in bars:
+            bar.__exit__(None, None, None)
+    print_sweep(result, as_json, quiet)
+    if chatty:
+        typer.echo(f"saved {result.path} ({result.rows_done} runs)")
+
+
+def summary(result) -> dict:
+    """A sweep as JSON-able data: the file, the axes, the table (one object per run) and the
+    aggregates (one per point)."""
+    table = result.table.reset_index()
+    rows = [
+        {k: (None if _na(v) else _plain(v)) for k, v in record.items()}
+        for record in table.to_dict("records")
+    ]
+    aggregates = [
+        {k: _plain(v) for k, v in record.items()}
+        for record in result.aggregates.reset_index().to_dict("records")
+    ]
+    return jsonable(
+        {
+            "file": str(result.path),
+            "scenario": result.attrs.get("scenario"),
+            "axes": [
+                {"path": a.path, "scale": a.scale, "values": list(a.values)} for a in result.axes
+            ],
+            "zip": result.zip,
+            "seeds": result.seeds,
+            "rows_planned": result.rows_planned,
+            "rows_done": result.rows_done,
+            "table": rows,
+            "aggregates": aggregates,
+        }
+    )
+
+
+def _na(v) -> bool:
+    import pandas as pd
+
+    return v is None or (not isinstance(v, str) and bool(pd.isna(v)))
+
+
+def _plain(v):
+    return v.item() if hasattr(v, "item") else v
+
+
+def table(result) -> str:
+    """One line per point: its values, status, diverged_at and the COLUMNS (mean ± std over its
+    seeds, by the rules of frictionlab.sweep.aggregate)."""
+    from frictionlab.metrics import UNITS
+
+    agg = result.aggregates
+    axes = [a.path for a in result.axes]
+    head = [*axes, "status", "diverged_at [s]"] + [f"{c} [{UNITS[c]}]" for c in COLUMNS]
+    body = []
+    for _, point in agg.iterrows():
+        cells = [_label(point[a]) for a in axes]
+        cells += [
+            str(point["status"]),
+            text.mean_std(point["diverged_at.mean"], point["diverged_at.std"]),
+        ]
+        cells += [text.mean_std(point[f"{c}.mean"], point[f"{c}.std"]) for c in COLUMNS]
+        body.append(cells)
+    left = tuple(i for i, a in enumerate(result.axes) if not _numeric(a)) + (len(axes),)
+    return text.table(head, body, left=left)
+
+
+def _numeric(axis) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in axis.values)
+
+
+def _label(v) -> str:
+    if isinstance(v, float):
+        return f"{v:g}"
+    return str(v)
+
+
+def print_sweep(result, as_json: bool = False, quiet: bool = False) -> None:
+    """What `sweep` and `show SWEEP.h5` print: the table per point, or --json."""
+    if as_json:
+        text.echo_json(summary(result))
+        return
+    if not quiet:
+        name = next(iter(result.scenario_text.splitlines()), "").removeprefix("name: ")
+        axes = " × ".join(f"{a.path} ({len(a.values)})" for a in result.axes)
+        typer.echo(
+            f"{name}: sweep of {axes}{' (zipped)' if result.zip else ''}, "
+            f"{result.rows_done} of {result.rows_planned} runs done"
+        )
+        if result.seeds > 1:
+            typer.echo("mean ± std (ddof 1) over the seeds that did not diverge")
+    typer.echo(table(result))
+
+
+def show_sweep(path: Path, as_json: bool) -> None:
+    """`frictionlab show SWEEP.h5`."""
+    from frictionlab.sweep import load_sweep
+
+    result = load_sweep(path)
+    if not as_json:
+        typer.echo(
+            f"{path}  (created {result.attrs.get('created')}, frictionlab "
+            f"{result.attrs.get('frictionlab_version')})"
+        )
+        if result.attrs.get("command"):
+            typer.echo(f"command: {result.attrs['command']}")
+    print_sweep(result, as_json)
