@@ -597,11 +597,15 @@ def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_pat
     assert "seconds since the first stamp, t = 10000000000 s" in text
 
 
-def test_too_many_runs_for_one_recording_are_refused_before_running(cli, tmp_path):
+def test_more_runs_than_a_recording_holds_show_one_seed_per_variant(cli, tmp_path):
+    from frictionlab.viewer.stream import MAX_RUNS
+
+    rrd = tmp_path / "c.rrd"
     result = cli(
         "compare",
         CONFIGS / "compare-noisy.yaml",
-        *SHORT,
+        "--set",
+        "simulation.duration=1",
         "--seeds",
         13,
         "-e",
@@ -610,13 +614,35 @@ def test_too_many_runs_for_one_recording_are_refused_before_running(cli, tmp_pat
         "kalman",
         "--out",
         tmp_path / "c",
+        "--workers",
+        1,
         "--rrd",
-        tmp_path / "c.rrd",
+        rrd,
     )
-    assert result.exit_code == 2
-    (line,) = result.stderr.strip().splitlines()
-    assert "26 runs in one recording" in line and "at most 24" in line
-    assert not (tmp_path / "c").exists()
+    assert result.exit_code == 0, result.output
+    assert len(list((tmp_path / "c").glob("*.h5"))) == 26  # every run is kept
+    assert (
+        f"a recording holds at most {MAX_RUNS} runs: showing 2, leaving out 24 runs of other seeds"
+        in result.stderr
+    )
+    entities, _ = read_rrd(rrd)
+    runs = sorted(e for e in entities if e.startswith("/runs/"))
+    assert runs == ["/runs/compare-noisy-kalman-seed-1", "/runs/compare-noisy-true-seed-1"]
+
+
+def test_for_viewing_keeps_the_first_seed_then_the_first_variants():
+    from frictionlab.compare import RunResult, for_viewing
+    from frictionlab.variants import parse_variant
+
+    variants = [parse_variant(f"adaptive:gamma={g}") for g in range(1, 31)]
+    runs = [RunResult(v, s, None, "ok", math.nan, 1, 0.0, {}) for v in variants for s in (1, 2)]
+    chosen, note = for_viewing(runs[:20])
+    assert chosen == runs[:20] and note == ""
+    chosen, note = for_viewing(runs[:40])  # 20 variants × 2 seeds: the first seed of each
+    assert [r.seed for r in chosen] == [1] * 20 and "leaving out 20 runs of other seeds" in note
+    chosen, note = for_viewing(runs)  # 30 variants: the first 24, seed 1
+    assert [r.variant for r in chosen] == variants[:24] and {r.seed for r in chosen} == {1}
+    assert "leaving out 36 runs (6 variants and the other seeds)" in note
 
 
 def test_rerun_off_is_refused_before_running(cli, tmp_path, monkeypatch):
