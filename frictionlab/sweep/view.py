@@ -47,12 +47,16 @@ def _matches(sweep: Sweep, condition: str) -> set[int]:
             raise UserError(f"{where}: {path} takes numbers") from None
     else:
         wanted = text
-    if not any(
-        v == wanted or (isinstance(v, float) and math.isclose(v, wanted)) for v in axis.values
-    ):  # type: ignore[arg-type]
+    found = [
+        v
+        for v in axis.values
+        if v == wanted
+        or (isinstance(v, float) and isinstance(wanted, float) and math.isclose(v, wanted))
+    ]
+    if not found:
         shown = ", ".join(str(v) for v in axis.values[:12])
         raise UserError(f"{where}: not a value of {path} ({shown})")
-    return set(t.index[t[path] == wanted])
+    return set(t.index[t[path] == found[0]])
 
 
 def select(
