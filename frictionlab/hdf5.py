@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 DESCRIPTIONS = {
     "frictionlab-run": "a results file of `frictionlab run`",
     "frictionlab-estimate": "an estimate file of `frictionlab estimate` (`frictionlab view` opens it)",
+    "frictionlab-sweep": "a sweep file of `frictionlab sweep` (`frictionlab show` reads it)",
 }
 # what h5py raises on a damaged file or one of another layout
 READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError, AttributeError)

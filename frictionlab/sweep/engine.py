@@ -100,10 +100,7 @@ def execute(
             submit()
         while in_flight:
             done, in_flight = executor.wait(in_flight)
-            arrived = []
-            for future in done:
-                arrived.extend(_result(future))
-                submit()
+            arrived = [o for future in done for o in _result(future)]
             for o in arrived:
                 results[o["row"]] = o
             if store is not None and arrived:
@@ -114,6 +111,8 @@ def execute(
                 _event(plan, row, o)
                 if on_outcome is not None:
                     on_outcome(row, o)
+            for _ in done:  # after the record: in this process, a batch runs as it is submitted
+                submit()
     return results
 
 
