@@ -17,6 +17,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import queue
 from typing import Any
 
 from frictionlab.errors import UserError
@@ -109,6 +110,7 @@ class Dask:
                 f"({err.__class__.__name__}: {str(err).splitlines()[0] if str(err) else ''})"
             ) from None
         self.workers = max(1, sum(w.get("nthreads", 1) for w in self._workers().values()))
+        self.ready: queue.Queue = queue.Queue()
 
     def _workers(self) -> dict[str, Any]:
         return self.client.scheduler_info(n_workers=-1).get("workers", {})
@@ -120,11 +122,15 @@ class Dask:
         self.stop()
 
     def submit(self, batch: list[Job]):
-        return self.client.submit(run_batch, batch, pure=False)
+        future = self.client.submit(run_batch, batch, pure=False)
+        future.add_done_callback(self.ready.put)  # called in the client's thread
+        return future
 
     def wait(self, futures) -> tuple[set, set]:
-        done, pending = self.distributed.wait(list(futures), return_when="FIRST_COMPLETED")
-        return set(done), set(pending)
+        done = {self.ready.get()}
+        while not self.ready.empty():
+            done.add(self.ready.get_nowait())
+        return done, set(futures) - done
 
     def stop(self) -> None:
         self.client.close()
