@@ -222,10 +222,18 @@ def test_the_sweep_file_layout(tmp_path):
             "spec": "estimator.gamma=100,1000",
             "values": [100, 1000],
         }
-        assert list(f["rows/estimator.gamma"][()]) == [100.0, 1000.0]
-        assert f["rows/status"].asstr()[()].tolist() == ["ok", "ok"]
-        assert f["rows/rms_error"].attrs["units"] == "m"
-        assert list(f["aggregates/runs"][()]) == [1, 1]
+        rows = f["rows"][()]  # a table: one record per run
+        assert rows.dtype.names[:5] == ("row", "point", "estimator.gamma", "seed", "status")
+        assert list(rows["estimator.gamma"]) == [100.0, 1000.0]
+        assert rows["status"].tolist() == [b"ok", b"ok"] and list(rows["seed"]) == [-1, -1]
+        assert json.loads(f["rows"].attrs["units"])["rms_error"] == "m"
+        aggregates = f["aggregates"][()]
+        assert list(aggregates["runs"]) == [1, 1]
+        assert list(aggregates["rms_error.mean"]) == list(rows["rms_error"])
+    import pandas as pd
+
+    with h5py.File(path) as f:  # pandas takes the table as it is
+        assert list(pd.DataFrame(f["rows"][()])["row"]) == [0, 1]
     assert not list(tmp_path.glob(".*part"))
 
 

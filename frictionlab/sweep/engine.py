@@ -16,6 +16,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from frictionlab.errors import UserError
 from frictionlab.events import emit
+from frictionlab.sweep.executors import Inline
 from frictionlab.sweep.plan import Plan, PlannedRow
 from frictionlab.sweep.store import SweepFile
 from frictionlab.sweep.worker import Job, warm
@@ -48,7 +49,7 @@ def make_executor(
     here; more, a spawned pool (default: min(rows, CPUs))."""
     import os
 
-    from frictionlab.sweep.executors import Dask, Inline, Pool
+    from frictionlab.sweep.executors import Dask, Pool
 
     if workers is not None and workers < 1:
         raise UserError(f"--workers must be >= 1 (got {workers})")
@@ -77,11 +78,13 @@ def execute(
     notify=None,
 ) -> dict[int, dict]:
     """Run the rows of `plan` not in `skip` on `executor`; return row → outcome (status,
-    diverged_at, samples, wall_time, metrics). `store` is written after each batch that comes
+    diverged_at, samples, wall_time, metrics). A kernel not compiled yet is compiled here first
+    (`notify` hears of a compile); workers load it from the disk cache. `store` is written after each batch that comes
     back (and once before the first, so that a sweep file exists from the start)."""
     skip = set(skip)
     todo = [r for r in plan.rows if r.index not in skip]
-    warm(plan.kernels.values(), notify)  # a compile happens here, once
+    if isinstance(executor, Inline) or not _all_cached(plan):
+        warm(plan.kernels.values(), notify)  # a compile happens here, once, not in each worker
     if store is not None:
         store.write()
     size = batch_size(plan, len(todo), executor.workers)
@@ -114,6 +117,17 @@ def execute(
             for _ in done:  # after the record: in this process, a batch runs as it is submitted
                 submit()
     return results
+
+
+def _all_cached(plan: Plan) -> bool:
+    """Whether every kernel of the plan is compiled on disk already (the workers then load it
+    while this process goes on)."""
+    from frictionlab import kernel
+    from frictionlab.simulate import kernel_key
+
+    return all(
+        kernel.is_cached(kernel.kernel_module(*kernel_key(sc))) for sc in plan.kernels.values()
+    )
 
 
 def _job(plan: Plan, row: PlannedRow, force: bool) -> Job:

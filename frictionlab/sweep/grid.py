@@ -73,11 +73,12 @@ class Axis:
 
     def describe(self) -> dict:
         """The axis as JSON-able data (what the sweep file stores)."""
+        numeric = self.numeric
         return {
             "path": self.path,
             "scale": self.scale,
             "spec": self.spec,
-            "values": [v if self.numeric else self.label(v) for v in self.values],
+            "values": [v if numeric else self.label(v) for v in self.values],
         }
 
 

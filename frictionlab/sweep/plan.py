@@ -13,6 +13,7 @@ the value that caused it; then every combination, for the errors only a combinat
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,8 +56,9 @@ class Plan:
     def name(self) -> str:
         return self.base.name
 
-    @property
+    @functools.cached_property
     def base_text(self) -> str:
+        """The base scenario as resolved YAML (what the sweep file stores)."""
         return scenario_text(self.base)
 
     def identity(self) -> dict:

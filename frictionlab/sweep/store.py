@@ -4,16 +4,17 @@
                           created, versions, scenario (the base scenario, resolved YAML),
                           scenario_sha256, grid (JSON: axes with path, scale, spec, values;
                           zip; seeds), rows_planned, rows_done, points, command
-    /rows/<column> one entry per finished run, in plan order: row, point, one column per axis
-                   (named by its dotted path; numbers, or text labels), seed (−1: noise-free),
-                   status, diverged_at, every metric, samples, wall_time, results
-    /aggregates/…  one entry per point with a finished run: point, the axes, runs, diverged,
-                   <metric>.mean and <metric>.std (and diverged_at.mean/std), frictionlab.sweep.aggregate
+    /rows          a table (compound dataset), one record per finished run in plan order: row,
+                   point, one column per axis (named by its dotted path; numbers, or text
+                   labels), seed (−1: noise-free), status, diverged_at, every metric, samples,
+                   wall_time, results; attrs: units (JSON, column → unit)
+    /aggregates    a table, one record per point with a finished run: point, the axes, runs,
+                   diverged, status, <metric>.mean and <metric>.std (and diverged_at.mean/.std),
+                   by the rules of frictionlab.sweep.aggregate
 
 Each write makes the whole file under a temporary name and renames it (files.write_atomically),
 so a SIGKILL at any moment leaves the last complete file: every batch of points that came back
-before it. The file is small (~120 B a run: 10,000 runs make about 1.5 MB), so a rewrite is a few
-milliseconds.
+before it. Two tables and a few attributes: a rewrite costs a few milliseconds.
 """
 
 from __future__ import annotations
@@ -40,8 +41,20 @@ WHAT = "sweep file"
 log = logging.getLogger(__name__)
 
 
+STATUS = "S24"  # "ok", "diverged", "pending", "10000/10000 diverged"
+
+
 def _strings(values) -> np.ndarray:
-    return np.array([str(v) for v in values], dtype=object)
+    """Text as fixed-width UTF-8 bytes (encoded once: a write then only copies)."""
+    encoded = [str(v).encode() for v in values]
+    return np.array(encoded, dtype=f"S{max((len(e) for e in encoded), default=0) or 1}")
+
+
+class _Captured:
+    """Where `provenance.stamp` writes, to reuse its attributes in every rewrite."""
+
+    def __init__(self) -> None:
+        self.attrs: dict = {}
 
 
 class SweepFile:
@@ -51,6 +64,11 @@ class SweepFile:
         self.path, self.plan, self.command = Path(path), plan, command
         self.outcomes: dict[int, dict] = {}
         self.resumed = False  # an existing file of this sweep was read
+        self.cols: dict[str, np.ndarray] = {}
+        self.metrics: list[str] = []
+        self.dirty: set[int] = set()
+        self.fixed: dict[str, str] = {}
+        self.stamp = _Captured()
 
     @classmethod
     def open(cls, path: str | Path, plan: Plan, force: bool, command: str = "") -> SweepFile:
@@ -77,16 +95,27 @@ class SweepFile:
                 f"{path}: a sweep of other grids or seeds; pass --force to start it over, or give "
                 "another --out"
             )
-        store.outcomes, store.resumed = done["outcomes"], True
+        store.add(done["outcomes"].values())
+        store.resumed = True
         return store
 
     def add(self, outcomes: Iterable[dict]) -> None:
+        """Record finished runs (the columns are filled here, so that a write only copies)."""
+        c = self._columns()
         for o in outcomes:
-            row = self.plan.rows[o["row"]]
-            self.outcomes[o["row"]] = {
-                **o,
-                "results": str(row.results) if row.results is not None else "",
-            }
+            i = o["row"]
+            row = self.plan.rows[i]
+            o = {**o, "results": str(row.results) if row.results is not None else ""}
+            self.outcomes[i] = o
+            c["status"][i], c["diverged_at"][i] = o["status"].encode(), o["diverged_at"]
+            for m, value in o["metrics"].items():
+                if m not in c:
+                    c[m] = np.full(len(self.plan.rows), math.nan)
+                    self.metrics.append(m)
+                c[m][i] = value
+            c["samples"][i], c["wall_time"][i] = o.get("samples", 0), o["wall_time"]
+            self.done[i] = True
+            self.dirty.add(row.point)
 
     def write(self) -> Path:
         """Write the file (atomically; a full disk is one UserError)."""
@@ -94,47 +123,59 @@ class SweepFile:
         emit(log, "file_written", path=str(path), size=path.stat().st_size, kind="sweep")
         return path
 
-    def metric_names(self) -> list[str]:
-        names: dict[str, None] = {}
-        for o in self.outcomes.values():
-            names.update(dict.fromkeys(o["metrics"]))
-        return list(names) or list(UNITS)
+    def _columns(self) -> dict[str, np.ndarray]:
+        """One array per column over every planned row (static ones filled once)."""
+        if self.cols:
+            return self.cols
+        plan, n = self.plan, len(self.plan.rows)
+        points = [r.point for r in plan.rows]
+        self.cols = {"row": np.arange(n, dtype=np.int64), "point": np.array(points, np.int64)}
+        self.cols.update(self._axis_columns(points))
+        self.cols["seed"] = np.array(
+            [-1 if r.seed is None else r.seed for r in plan.rows], np.int64
+        )
+        self.cols["status"] = np.full(n, b"pending", dtype=STATUS)
+        self.cols["diverged_at"] = np.full(n, math.nan)
+        self.metrics = []
+        for m in UNITS:  # the metrics of every run, in docs/simulation.md's order
+            self.cols[m] = np.full(n, math.nan)
+            self.metrics.append(m)
+        self.cols["samples"] = np.zeros(n, dtype=np.int64)
+        self.cols["wall_time"] = np.full(n, math.nan)
+        self.cols["results"] = _strings(r.results or "" for r in plan.rows)  # filled when done
+        self.done = np.zeros(n, dtype=bool)
+        self.by_point: list[list[int]] = [[] for _ in plan.combos]
+        for r in plan.rows:
+            self.by_point[r.point].append(r.index)
+        self.agg: dict[str, np.ndarray] = {}
+        return self.cols
 
     def _write(self, f) -> None:
         plan = self.plan
-        stamp(f, FORMAT, FORMAT_VERSION)
-        base = plan.base_text
-        f.attrs.update(
-            {
+        if not self.stamp.attrs:  # who made the file and when it was created: once
+            stamp(self.stamp, FORMAT, FORMAT_VERSION)
+        f.attrs.update(self.stamp.attrs)
+        if not self.fixed:
+            base = plan.base_text
+            self.fixed = {
                 "scenario": base,
                 "scenario_sha256": hashlib.sha256(base.encode()).hexdigest(),
                 "grid": json.dumps(plan.identity()),
+            }
+        f.attrs.update(
+            {
+                **self.fixed,
                 "rows_planned": len(plan.rows),
                 "rows_done": len(self.outcomes),
                 "points": len(plan.combos),
                 "command": self.command,
             }
         )
-        order = sorted(self.outcomes)
-        outs = [self.outcomes[i] for i in order]
-        rows = [plan.rows[i] for i in order]
-        metrics = self.metric_names()
-        group = f.create_group("rows")
-        columns: dict[str, np.ndarray] = {
-            "row": np.array(order, dtype=np.int64),
-            "point": np.array([r.point for r in rows], dtype=np.int64),
-        }
-        columns.update(self._axis_columns([r.point for r in rows]))
-        columns["seed"] = np.array([-1 if r.seed is None else r.seed for r in rows], np.int64)
-        columns["status"] = _strings(o["status"] for o in outs)
-        columns["diverged_at"] = np.array([o["diverged_at"] for o in outs], dtype=float)
-        for m in metrics:
-            columns[m] = np.array([o["metrics"].get(m, math.nan) for o in outs], dtype=float)
-        columns["samples"] = np.array([o.get("samples", 0) for o in outs], dtype=np.int64)
-        columns["wall_time"] = np.array([o["wall_time"] for o in outs], dtype=float)
-        columns["results"] = _strings(o["results"] for o in outs)
-        _put(group, columns, metrics)
-        _put(f.create_group("aggregates"), self._aggregates(order, metrics), metrics)
+        cols = self._columns()
+        _put(f, "rows", {k: v[self.done] for k, v in cols.items()})
+        agg = self._aggregates()
+        ran = agg["runs"] > 0
+        _put(f, "aggregates", {k: v[ran] for k, v in agg.items()})
 
     def _axis_columns(self, points: list[int]) -> dict[str, np.ndarray]:
         out = {}
@@ -146,48 +187,53 @@ class SweepFile:
                 out[axis.path] = _strings(axis.label(v) for v in values)
         return out
 
-    def _aggregates(self, order: list[int], metrics: list[str]) -> dict[str, np.ndarray]:
-        by_point: dict[int, list[dict]] = {}
-        for i in order:
-            by_point.setdefault(self.plan.rows[i].point, []).append(self.outcomes[i])
-        points = sorted(by_point)
-        columns: dict[str, np.ndarray] = {"point": np.array(points, dtype=np.int64)}
-        columns.update(self._axis_columns(points))
-        groups = [by_point[p] for p in points]
-        columns["runs"] = np.array([len(g) for g in groups], dtype=np.int64)
-        columns["diverged"] = np.array(
-            [sum(o["status"] == "diverged" for o in g) for g in groups], dtype=np.int64
-        )
-        columns["status"] = _strings(aggregate.status(g) for g in groups)
-        for m in ("diverged_at", *metrics):
-            pairs = [aggregate.stats(g, m) for g in groups]
-            columns[f"{m}.mean"] = np.array([p[0] for p in pairs], dtype=float)
-            columns[f"{m}.std"] = np.array([p[1] for p in pairs], dtype=float)
-        return columns
+    def _aggregates(self) -> dict[str, np.ndarray]:
+        """Per point: runs, diverged, status, <metric>.mean/.std (aggregate's rules), updated for
+        the points that have new runs since the last write."""
+        n = len(self.plan.combos)
+        agg = self.agg
+        if not agg:
+            agg["point"] = np.arange(n, dtype=np.int64)
+            agg.update(self._axis_columns(list(range(n))))
+            agg["runs"] = np.zeros(n, dtype=np.int64)
+            agg["diverged"] = np.zeros(n, dtype=np.int64)
+            agg["status"] = np.full(n, b"pending", dtype=STATUS)
+        for m in ("diverged_at", *self.metrics):
+            for part in (".mean", ".std"):
+                if m + part not in agg:
+                    agg[m + part] = np.full(n, math.nan)
+        for p in self.dirty:
+            group = [self.outcomes[i] for i in self.by_point[p] if i in self.outcomes]
+            agg["runs"][p] = len(group)
+            agg["diverged"][p] = sum(o["status"] == "diverged" for o in group)
+            agg["status"][p] = aggregate.status(group).encode()
+            for m in ("diverged_at", *self.metrics):
+                agg[m + ".mean"][p], agg[m + ".std"][p] = aggregate.stats(group, m)
+        self.dirty.clear()
+        return agg
 
 
-def _put(group, columns: dict[str, np.ndarray], metrics: list[str]) -> None:
-    import h5py
-
-    group.attrs["columns"] = json.dumps(list(columns))  # HDF5 lists names alphabetically
-    for name, values in columns.items():
-        if values.dtype == object:
-            ds = group.create_dataset(name, data=values, dtype=h5py.string_dtype())
-        else:
-            ds = group.create_dataset(name, data=values)
-        unit = UNITS.get(name.split(".")[0] if name.endswith((".mean", ".std")) else name)
-        if name.startswith("diverged_at") or name == "wall_time":
-            unit = "s"
-        if unit:
-            ds.attrs["units"] = unit
+def _unit(name: str) -> str:
+    base = name.rsplit(".", 1)[0] if name.endswith((".mean", ".std")) else name
+    return "s" if base in ("diverged_at", "wall_time") else UNITS.get(base, "")
 
 
-def _read_group(group) -> dict[str, np.ndarray]:
-    names = json.loads(text(group.attrs["columns"]))
+def _put(f, name: str, columns: dict[str, np.ndarray]) -> None:
+    """`columns` as one compound dataset (a table: h5py and numpy read it as a record array;
+    text as UTF-8), with the units of each column in its `units` attribute (JSON)."""
+    rows = len(next(iter(columns.values())))
+    table = np.empty(rows, dtype=[(key, a.dtype) for key, a in columns.items()])
+    for key, a in columns.items():
+        table[key] = a
+    ds = f.create_dataset(name, data=table)
+    ds.attrs["units"] = json.dumps({k: _unit(k) for k in columns if _unit(k)})
+
+
+def _columns_of(table: np.ndarray) -> dict[str, np.ndarray]:
     out = {}
-    for name in names:
-        ds = group[name]
-        out[name] = ds.asstr()[()] if ds.dtype.kind == "O" else ds[()]
+    for key in table.dtype.names or ():
+        values = table[key]
+        out[key] = np.char.decode(values, "utf-8") if values.dtype.kind == "S" else values
     return out
 
 
@@ -200,8 +246,8 @@ def read(path: str | Path) -> dict:
                 raise UserError(f"{path}: no {key} attribute: a damaged {WHAT}")
         return {
             "attrs": attrs,
-            "rows": _read_group(f["rows"]),
-            "aggregates": _read_group(f["aggregates"]),
+            "rows": _columns_of(f["rows"][()]),
+            "aggregates": _columns_of(f["aggregates"][()]),
         }
 
 
