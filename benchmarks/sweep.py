@@ -12,7 +12,12 @@ this one process:
   user's cluster would be): `points_per_s` end to end (plan, worker start-up, kernel loads, the
   sweep file), and `steady_points_per_s` once every worker has finished its first point,
   (N − w) ÷ (t_N − t_w) for the arrival times t_i of the outcomes and w workers;
-- `ratio` = points_per_s ÷ ideal, and `steady_ratio` likewise.
+- `ratio` = points_per_s ÷ ideal, and `steady_ratio` likewise, each against the serial pass run
+  just before that sweep (the load of a shared machine drifts); medians over `--repeat` sweeps;
+- `cpu_efficiency`: the CPU seconds of the serial pass ÷ the CPU seconds the sweep took in this
+  process and its workers (start-up, kernel loads, IPC, the sweep file included). It does not
+  depend on what else the machine runs, and bounds the ratio a quiet machine can reach (which
+  also loses the workers' idle time at start and at the tail).
 
 Prints one JSON object. Usage: python benchmarks/sweep.py [--cores N] [--repeat R]
 """
@@ -36,23 +41,44 @@ K = "estimator.k=1,3,10,30,100,300"
 GAMMA = "estimator.gamma=0.5,10,100,1000,3000,10000"
 
 
-def serial_seconds(plan) -> float:
-    """Mean wall time of simulate() over the plan's rows, one after the other in this process."""
+def serial_seconds(plan) -> tuple[float, float]:
+    """Mean wall time of simulate() over the plan's rows, one after the other in this process,
+    and the CPU seconds of them all."""
     from frictionlab.simulate import simulate
 
-    times = []
+    times, cpu = [], 0.0
     for row in plan.rows:
         sc = plan.scenario(row)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         simulate(sc)
         times.append(time.perf_counter() - start)
-    return statistics.fmean(times)
+        cpu += time.process_time() - start_cpu
+    return statistics.fmean(times), cpu
 
 
-def timed_sweep(sc, folder: Path, workers: int, **kwargs) -> dict:
+def proc_cpu(pids) -> float:
+    """CPU seconds (user + system) the processes `pids` have used so far (Linux /proc)."""
+    tick, total = os.sysconf("SC_CLK_TCK"), 0.0
+    for pid in pids:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        total += (int(fields[11]) + int(fields[12])) / tick
+    return total
+
+
+def children_cpu() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed_sweep(sc, folder: Path, workers: int, dask_pids=(), **kwargs) -> dict:
+    """One sweep of the grid: its times, and the CPU seconds it took in this process and its
+    workers (the pool's are reaped children; a Dask cluster's are read from /proc)."""
     from frictionlab.sweep import sweep
 
     arrivals: list[float] = []
+    cpu0 = time.process_time() + children_cpu() + proc_cpu(dask_pids)
     start = time.perf_counter()
     result = sweep(
         sc,
@@ -63,6 +89,7 @@ def timed_sweep(sc, folder: Path, workers: int, **kwargs) -> dict:
         **kwargs,
     )
     total = time.perf_counter() - start
+    cpu = time.process_time() + children_cpu() + proc_cpu(dask_pids) - cpu0
     n, w = len(arrivals), workers
     steady = (n - w) / (arrivals[-1] - arrivals[w - 1]) if n > w else float("nan")
     return {
@@ -71,6 +98,7 @@ def timed_sweep(sc, folder: Path, workers: int, **kwargs) -> dict:
         "steady_points_per_s": steady,
         "first_outcome_after_s": arrivals[0] - start,
         "diverged": int((result.table["status"] == "diverged").sum()),
+        "cpu_seconds": cpu,
     }
 
 
@@ -107,22 +135,32 @@ def main() -> None:
                 sc = load_scenario(ROOT / "configs" / "paper.yaml", overrides)
                 plan = build(sc, [parse_grid(K), parse_grid(GAMMA)])
                 warm(plan.kernels.values())  # compiled before any timing
-                run = serial_seconds(plan)
-                ideal = args.cores / run
-                entry: dict = {"run_seconds": run, "ideal_points_per_s": ideal}
-                executors = [("local", {})]
+                executors: list[tuple[str, dict]] = [("local", {})]
                 if cluster is not None:
+                    address = cluster.scheduler_address
+                    with distributed.Client(address) as client:
+                        pids = list(client.run(os.getpid).values())
                     executors.append(
-                        ("dask", {"executor": "dask", "scheduler": cluster.scheduler_address})
+                        ("dask", {"executor": "dask", "scheduler": address, "dask_pids": pids})
                     )
-                for name, kwargs in executors:
-                    runs = [
-                        timed_sweep(sc, folder, args.cores, **kwargs) for _ in range(args.repeat)
-                    ]
-                    pick = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
-                    pick["ratio"] = pick["points_per_s"] / ideal
-                    pick["steady_ratio"] = pick["steady_points_per_s"] / ideal
-                    entry[name] = pick
+                # interleaved: each sweep against the serial pass just before it (the machine's
+                # load drifts), medians over the repeats
+                serial: list[float] = []
+                samples: dict[str, list[dict]] = {name: [] for name, _ in executors}
+                for _ in range(args.repeat):
+                    for name, kwargs in executors:
+                        run_s, serial_cpu = serial_seconds(plan)
+                        serial.append(run_s)
+                        measured = timed_sweep(sc, folder, args.cores, **kwargs)
+                        ideal = args.cores / serial[-1]
+                        measured["cpu_efficiency"] = serial_cpu / measured["cpu_seconds"]
+                        measured["ratio"] = measured["points_per_s"] / ideal
+                        measured["steady_ratio"] = measured["steady_points_per_s"] / ideal
+                        samples[name].append(measured)
+                run = statistics.median(serial)
+                entry: dict = {"run_seconds": run, "ideal_points_per_s": args.cores / run}
+                for name, runs in samples.items():
+                    entry[name] = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
                 out["grids"][label] = entry
     finally:
         if cluster is not None:

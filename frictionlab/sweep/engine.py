@@ -2,8 +2,8 @@
 
 `compare` and `sweep` both run through `execute`. The parent compiles each distinct kernel once
 (workers then load it from the disk cache), cuts the rows still to run into batches of about
-BATCH_SAMPLES samples (one run of the paper's example is a batch of its own: the pipe costs
-~1 ms, a run ~70 ms), keeps a few batches per worker in flight, and as each comes back records
+BATCH_SAMPLES samples (three runs of the paper's example: a batch's pipe costs ~1 ms and the
+sweep file's rewrite ~4 ms, a run 40–70 ms), keeps a few batches per worker in flight, and as each comes back records
 its outcomes (the sweep file is rewritten then, so a kill loses only the batches in flight),
 emits a `point_finished` event per run and calls `on_outcome`.
 """
@@ -23,7 +23,7 @@ from frictionlab.sweep.worker import Job, warm
 
 log = logging.getLogger(__name__)
 
-BATCH_SAMPLES = 200_000  # samples of loop per batch (≈ 0.05 s): IPC stays a few % of a batch
+BATCH_SAMPLES = 1_000_000  # samples of loop per batch (≈ 0.25 s): IPC and the file write stay ~2 %
 MAX_BATCH = 64
 AHEAD = 2  # batches in flight per worker
 
