@@ -257,13 +257,16 @@ def test_resuming_skips_finished_runs_and_ends_as_one_sweep(tmp_path, monkeypatc
     path = tmp_path / "part.h5"
     with pytest.raises(SweepInterrupted) as stop:
         sweep(sc, grids, out=path, workers=1)
-    assert (stop.value.done, stop.value.planned) == (2, 6)
-    assert load_sweep(path).rows_done == 2  # the file holds every run finished before Ctrl-C
+    finished = sorted(job[0] for batch in calls[:2] for job in batch)  # the batches that ran
+    assert 0 < len(finished) < 6 and (stop.value.done, stop.value.planned) == (len(finished), 6)
+    kept = load_sweep(path)  # the file holds every run finished before Ctrl-C
+    assert list(kept.table.index) == finished
     monkeypatch.setattr(executors, "run_batch", real)
 
     ran = []
     again = sweep(sc, grids, out=path, workers=1, on_outcome=lambda row, o: ran.append(row.index))
-    assert sorted(ran) == [2, 3, 4, 5]
+    assert sorted(ran) == [i for i in range(6) if i not in finished]
+    assert list(again.table.loc[finished, "wall_time"]) == list(kept.table["wall_time"])
     columns = [c for c in whole.table.columns if c != "wall_time"]
     assert again.table[columns].equals(whole.table[columns])
     assert again.aggregates.drop(columns=[]).equals(whole.aggregates)
@@ -328,7 +331,7 @@ def test_events_of_each_run_and_of_the_file(tmp_path):
     }  # fmt: skip
     written = [r.fields for r in records if r.event == "file_written"]
     assert written[-1]["kind"] == "sweep" and written[-1]["size"] > 0
-    assert len(written) == 3  # at the start, then after each batch
+    assert len(written) == 1 + 2  # at the start, then after each batch (of one run: 2 rows left)
 
 
 def test_cli_table_json_and_show(tmp_path):
@@ -381,10 +384,11 @@ def test_cli_ctrl_c_says_how_far_and_how_to_resume(tmp_path, monkeypatch):
                  "estimator.k=1,10,100", "--workers", 1, "--out", path, "--force")  # fmt: skip
     assert result.exit_code == 130
     lines = result.stderr.strip().splitlines()
-    assert lines[-2] == f"interrupted: 1 of 3 runs done, saved in {path}"
+    done = len(calls[0])
+    assert lines[-2] == f"interrupted: {done} of 3 runs done, saved in {path}"
     assert lines[-1].startswith("resume with: frictionlab sweep ") and "--force" not in lines[-1]
     assert f"--out={path}" in lines[-1] and "--grid=estimator.k=1,10,100" in lines[-1]
-    assert load_sweep(path).rows_done == 1
+    assert load_sweep(path).rows_done == done
 
 
 def test_a_full_disk_is_one_line(tmp_path, monkeypatch):

@@ -111,8 +111,16 @@ def snapshot(folder: Path) -> dict[str, float]:
     return {p.name: p.stat().st_mtime for p in folder.glob("*")} if folder.exists() else {}
 
 
-def started(folder: Path, least: int) -> bool:
-    return len([p for p in folder.glob("*.h5")]) >= least
+def started(folder: Path, least: int, sweep_file: Path | None = None) -> bool:
+    """At least `least` results files, and (a sweep) runs recorded in its file."""
+    if len(list(folder.glob("*.h5"))) < least:
+        return False
+    if sweep_file is None:
+        return True
+    try:
+        return load_sweep(sweep_file).rows_done >= 2
+    except UserError:  # not written yet
+        return False
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc and prctl: Linux")
@@ -121,6 +129,7 @@ def test_sigkill_of_the_parent_takes_the_workers_and_writes_nothing_after(tmp_pa
     signals = tmp_path / "signals"
     base = [sys.executable, "-m", "frictionlab", command, str(CONFIGS / "paper-noisy.yaml"),
             "simulation.duration=100", "--workers", "2"]  # fmt: skip
+    sweep_file = None
     if command == "sweep":
         sweep_file = tmp_path / "s.h5"
         args = [*base, "-g", "estimator.k=lin:50:150:10", "-g", "estimator.gamma=lin:500:1500:10",
@@ -131,7 +140,9 @@ def test_sigkill_of_the_parent_takes_the_workers_and_writes_nothing_after(tmp_pa
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
     deadline = time.monotonic() + 120
-    while not started(signals, 4) and time.monotonic() < deadline and proc.poll() is None:
+    while (
+        not started(signals, 4, sweep_file) and time.monotonic() < deadline and proc.poll() is None
+    ):
         time.sleep(0.05)
     assert proc.poll() is None, proc.communicate()
     workers = children(proc.pid)
@@ -154,9 +165,9 @@ def test_sigkill_of_the_parent_takes_the_workers_and_writes_nothing_after(tmp_pa
         if not k.endswith(".part") and (k not in before or v != before[k]) and v > killed_at
     }
     assert new == {}, f"written after the parent died: {sorted(new)}"
-    if command == "sweep":
+    if sweep_file is not None:
         kept = load_sweep(sweep_file)  # a valid file, with the runs finished before the kill
-        assert 1 <= kept.rows_done < 100 and kept.rows_planned == 100
+        assert 2 <= kept.rows_done < 100 and kept.rows_planned == 100
         done = set(kept.table.index)
         again = subprocess.run([*args, "--quiet"], capture_output=True, env=env, timeout=300)
         assert again.returncode == 0, again.stderr

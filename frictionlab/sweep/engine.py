@@ -1,17 +1,19 @@
 """The one engine that runs a plan's rows: batches to an executor, outcomes back, recorded.
 
 `compare` and `sweep` both run through `execute`. The parent compiles each distinct kernel once
-(workers then load it from the disk cache), cuts the rows still to run into batches of about
-BATCH_SAMPLES samples (three runs of the paper's example: a batch's pipe costs ~1 ms and the
-sweep file's rewrite ~4 ms, a run 40–70 ms), keeps a few batches per worker in flight, and as each comes back records
-its outcomes (the sweep file is rewritten then, so a kill loses only the batches in flight),
-emits a `point_finished` event per run and calls `on_outcome`.
+(workers then load it from the disk cache), cuts the rows still to run into batches (`Batches`:
+about three runs of the paper's example, as a batch's pipe costs ~1 ms and the sweep file's
+rewrite ~4 ms, a run 40–70 ms), keeps a few batches per worker in flight, and as each comes back
+records its outcomes (the sweep file is rewritten then, so a kill loses only the batches in
+flight), emits a `point_finished` event per run and calls `on_outcome`.
 """
 
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Iterable, Iterator
+import math
+import time
+from collections.abc import Callable, Iterable
 from concurrent.futures.process import BrokenProcessPool
 
 from frictionlab.errors import UserError
@@ -26,20 +28,41 @@ log = logging.getLogger(__name__)
 BATCH_SAMPLES = 1_000_000  # samples of loop per batch (≈ 0.25 s): IPC and the file write stay ~2 %
 MAX_BATCH = 64
 AHEAD = 2  # batches in flight per worker
+WRITE_SHARE = 0.02  # the most of the work that rewriting the sweep file may cost
 
 OnOutcome = Callable[[PlannedRow, dict], None]
 
 
-def batch_size(plan: Plan, todo: int, workers: int) -> int:
-    """Rows per batch: about BATCH_SAMPLES samples of loop, and at least 4 batches a worker."""
-    sim = plan.base.simulation
-    size = max(1, min(MAX_BATCH, BATCH_SAMPLES // max(1, sim.samples * sim.substeps)))
-    return max(1, min(size, todo // (4 * max(1, workers))))
+class Batches:
+    """The rows still to run, cut as they are asked for (guided self-scheduling):
 
+    - about BATCH_SAMPLES samples of loop per batch (three runs of the paper's example);
+    - at least as many rows as keep the sweep file's rewrite under WRITE_SHARE of the work the
+      batch carries (the file grows with the runs: 10,000 runs take ~20 ms to rewrite), from the
+      last write's time and the runs' mean wall time;
+    - at most a (2 × workers)-th of the rows left, so the batches shrink towards the end and
+      the workers finish together."""
 
-def _batches(rows: list[PlannedRow], size: int) -> Iterator[list[PlannedRow]]:
-    for i in range(0, len(rows), size):
-        yield rows[i : i + size]
+    def __init__(self, plan: Plan, rows: list[PlannedRow], workers: int):
+        sim = plan.base.simulation
+        self.base = max(1, min(MAX_BATCH, BATCH_SAMPLES // max(1, sim.samples * sim.substeps)))
+        self.rows, self.workers, self.taken = rows, max(1, workers), 0
+        self.write_seconds, self.run_seconds = 0.0, 0.0
+
+    def size(self) -> int:
+        size = self.base
+        if self.write_seconds > 0 and self.run_seconds > 0:
+            rows = self.write_seconds * self.workers / (WRITE_SHARE * self.run_seconds)
+            size = max(size, math.ceil(rows))
+        left = len(self.rows) - self.taken
+        return max(1, min(size, MAX_BATCH, left // (2 * self.workers)))
+
+    def next(self) -> list[PlannedRow] | None:
+        if self.taken >= len(self.rows):
+            return None
+        batch = self.rows[self.taken : self.taken + self.size()]
+        self.taken += len(batch)
+        return batch
 
 
 def make_executor(
@@ -79,23 +102,23 @@ def execute(
 ) -> dict[int, dict]:
     """Run the rows of `plan` not in `skip` on `executor`; return row → outcome (status,
     diverged_at, samples, wall_time, metrics). A kernel not compiled yet is compiled here first
-    (`notify` hears of a compile); workers load it from the disk cache. `store` is written after each batch that comes
-    back (and once before the first, so that a sweep file exists from the start)."""
+    (`notify` hears of a compile); workers load it from the disk cache. `store` is written
+    after each batch that comes back (and once before the first, so that a sweep file exists
+    from the start)."""
     skip = set(skip)
     todo = [r for r in plan.rows if r.index not in skip]
     if isinstance(executor, Inline) or not _all_cached(plan):
         warm(plan.kernels.values(), notify)  # a compile happens here, once, not in each worker
     if store is not None:
         store.write()
-    size = batch_size(plan, len(todo), executor.workers)
-    batches = _batches(todo, size)
+    batches = Batches(plan, todo, executor.workers)
     ahead = AHEAD * executor.workers if executor.workers > 1 else 1
     results: dict[int, dict] = {}
     with executor:
         in_flight: set = set()
 
         def submit() -> None:
-            batch = next(batches, None)
+            batch = batches.next()
             if batch is not None:
                 in_flight.add(executor.submit([_job(plan, r, force_files) for r in batch]))
 
@@ -107,8 +130,11 @@ def execute(
             for o in arrived:
                 results[o["row"]] = o
             if store is not None and arrived:
+                start = time.perf_counter()
                 store.add(arrived)
                 store.write()
+                batches.write_seconds = time.perf_counter() - start
+                batches.run_seconds = _mean_wall_time(results)
             for o in arrived:
                 row = plan.rows[o["row"]]
                 _event(plan, row, o)
@@ -117,6 +143,11 @@ def execute(
             for _ in done:  # after the record: in this process, a batch runs as it is submitted
                 submit()
     return results
+
+
+def _mean_wall_time(results: dict[int, dict]) -> float:
+    times = [o["wall_time"] for o in list(results.values())[-100:]]
+    return sum(times) / len(times) if times else 0.0
 
 
 def _all_cached(plan: Plan) -> bool:
