@@ -75,7 +75,7 @@ def children_cpu() -> float:
 def timed_sweep(sc, folder: Path, workers: int, dask_pids=(), **kwargs) -> dict:
     """One sweep of the grid: its times, and the CPU seconds it took in this process and its
     workers (the pool's are reaped children; a Dask cluster's are read from /proc)."""
-    from frictionlab.sweep import sweep
+    from frictionlab.sweep import run_sweep as sweep
 
     arrivals: list[float] = []
     cpu0 = time.process_time() + children_cpu() + proc_cpu(dask_pids)

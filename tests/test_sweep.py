@@ -15,7 +15,8 @@ from typer.testing import CliRunner
 from frictionlab.config import load_scenario
 from frictionlab.errors import UserError
 from frictionlab.simulate import simulate
-from frictionlab.sweep import load_sweep, parse_grid, sweep
+from frictionlab.sweep import load_sweep, parse_grid
+from frictionlab.sweep import run_sweep as sweep
 from frictionlab.sweep.plan import build
 from frictionlab.variants import parse_variant
 
@@ -463,3 +464,44 @@ def test_variant_axis_labels_round_trip(tmp_path):
         == type(estimator).model_validate(parse_variant("levant:order=2").section()).model_dump()
     )
     assert (estimator.kind, estimator.order) == ("levant", 2)
+
+
+def test_view_of_a_sweep_writes_the_selected_runs_to_one_recording(tmp_path):
+    from test_viewer import check_matches, read_rrd
+
+    import frictionlab
+
+    sc = load_scenario(CONFIGS / "paper.yaml", ["simulation.duration=1"])
+    path = tmp_path / "s.h5"
+    sweep(sc, ["estimator.k=1,10", "estimator.gamma=100,1000"], out=path, workers=1)
+    rrd = tmp_path / "s.rrd"
+    result = cli("view", path, "--where", "estimator.gamma=1000", "--rrd", rrd)
+    assert result.exit_code == 0, result.output
+    assert "simulated 2 run(s) again from the sweep file" in result.stderr
+    entities, static = read_rrd(rrd)
+    assert sorted(e for e in entities if e.startswith("/runs/")) == [
+        "/runs/paper-k-1-gamma-1000",
+        "/runs/paper-k-10-gamma-1000",
+    ]
+    again = frictionlab.load_sweep(path)  # the library's own name for it
+    assert (again.table.loc[3, "estimator.k"], again.table.loc[3, "estimator.gamma"]) == (10, 1000)
+    expected = simulate(again.point_scenario(3))  # what `run` of that point records
+    check_matches(entities, static, expected, "paper-k-10-gamma-1000", "paper k=10, gamma=1000")
+    bad = cli("view", path, "--where", "estimator.gamma=7", "--rrd", tmp_path / "t.rrd")
+    assert bad.exit_code == 2 and "not a value of estimator.gamma" in bad.stderr
+
+
+def test_a_long_run_gets_a_bar_of_simulated_time_only_on_a_terminal(monkeypatch):
+    import sys
+
+    from frictionlab.progress import run_bar
+
+    long = load_scenario(CONFIGS / "paper.yaml", ["simulation.duration=3000"])
+    short = load_scenario(CONFIGS / "paper.yaml")
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    bar, on_chunk, seconds = run_bar(long)
+    assert bar.enabled and on_chunk is not None and seconds == 3000 / 200
+    assert run_bar(short)[1] is None  # 300,000 samples: over before a bar would show
+    assert run_bar(long, off=True)[1] is None  # --quiet, --json or a viewer
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: False, raising=False)
+    assert run_bar(long)[1] is None

@@ -16,7 +16,8 @@ from conftest import CONFIGS, ROOT
 
 from frictionlab.config import load_scenario
 from frictionlab.errors import UserError
-from frictionlab.sweep import load_sweep, sweep
+from frictionlab.sweep import load_sweep
+from frictionlab.sweep import run_sweep as sweep
 
 pytestmark = pytest.mark.slow  # every test here starts processes
 

@@ -116,8 +116,7 @@ def sweep(
     file as it finishes, and print a table per point."""
     from frictionlab.config import load_scenario
     from frictionlab.progress import Bar, wanted
-    from frictionlab.sweep.run import SweepInterrupted, default_path
-    from frictionlab.sweep.run import sweep as run_sweep
+    from frictionlab.sweep.run import SweepInterrupted, default_path, run_sweep
 
     assignments = options.overrides(overrides, set_)
     sc = load_scenario(scenario, assignments)

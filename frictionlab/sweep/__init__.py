@@ -10,6 +10,6 @@
 
 from frictionlab.sweep.grid import Axis, parse_grid
 from frictionlab.sweep.load import Sweep, SweepAxis, load_sweep
-from frictionlab.sweep.run import default_path, sweep
+from frictionlab.sweep.run import default_path, run_sweep
 
-__all__ = ["Axis", "Sweep", "SweepAxis", "default_path", "load_sweep", "parse_grid", "sweep"]
+__all__ = ["Axis", "Sweep", "SweepAxis", "default_path", "load_sweep", "parse_grid", "run_sweep"]

@@ -2,8 +2,8 @@
 sweep` does, for a notebook as well:
 
     sc = frictionlab.load_scenario("configs/paper-noisy.yaml")
-    result = frictionlab.sweep(sc, ["estimator.k=1,10,100", "estimator.gamma=log:10:1e4:4"],
-                               out="runs/kg.h5")
+    result = frictionlab.run_sweep(sc, ["estimator.k=1,10,100", "estimator.gamma=log:10:1e4:4"],
+                                   out="runs/kg.h5")
     result.table, result.to_xarray()
 """
 
@@ -34,7 +34,7 @@ def default_path(name: str, folder: str | Path = "runs") -> Path:
     return stamped_path(f"sweep-{name}", folder)
 
 
-def sweep(
+def run_sweep(
     scenario: Scenario,
     grids: Sequence[str | Axis],
     *,
