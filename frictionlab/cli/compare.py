@@ -46,6 +46,8 @@ def compare(
             help="Worker processes (default: min(runs, CPUs); 1 runs in this process).",
         ),
     ] = None,
+    executor: options.Executor = "local",
+    scheduler: options.Scheduler = None,
     as_json: options.Json = False,
     quiet: options.Quiet = False,
     rerun: options.Rerun = False,
@@ -96,6 +98,8 @@ def compare(
             force=force,
             notify=None if quiet else bar.log,
             on_run=on_run,
+            executor=executor,
+            scheduler=scheduler,
         )
     if viewing:
         show(result, spawn=rerun, connect=rerun_connect, rrd=rrd, force=force, notify=err)

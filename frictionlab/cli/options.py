@@ -66,6 +66,22 @@ Rrd = Annotated[
     ),
 ]
 
+Executor = Annotated[
+    str,
+    typer.Option(
+        "--executor", metavar="local|dask", help="Where the runs go: local processes, or Dask."
+    ),
+]
+Scheduler = Annotated[
+    str | None,
+    typer.Option(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="The Dask scheduler (--executor dask); checked before any work.",
+        show_default=False,
+    ),
+]
+
 
 def overrides(positional: list[str] | None, option: list[str] | None) -> list[str]:
     """The overrides in the order given: bare PATH=VALUE arguments, then --set ones."""

@@ -99,15 +99,8 @@ def sweep(
         Path | None,
         typer.Option("--keep-signals", metavar="DIR", help="Keep one results file per run in DIR."),
     ] = None,
-    executor: Annotated[
-        str, typer.Option("--executor", metavar="local|dask", help="Where the runs go.")
-    ] = "local",
-    scheduler: Annotated[
-        str | None,
-        typer.Option(
-            "--scheduler", metavar="tcp://HOST:PORT", help="The Dask scheduler (--executor dask)."
-        ),
-    ] = None,
+    executor: options.Executor = "local",
+    scheduler: options.Scheduler = None,
     as_json: options.Json = False,
     force: options.Force = False,
     quiet: options.Quiet = False,
