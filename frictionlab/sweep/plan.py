@@ -109,11 +109,23 @@ def apply(data: dict, axis: Axis, value: Any) -> None:
     if isinstance(value, Variant):
         data["estimator"] = value.section()
         return
-    assignment = f"{axis.path}={yaml_text(value)}"
+    keys = tuple(axis.path.split("."))
     try:
-        apply_override(data, assignment)
+        if keys[0] in _kind_sections() and keys[1:] in ((), ("kind",)):
+            # a new kind starts the block from its defaults: --set's own rule, from the text
+            apply_override(data, f"{axis.path}={yaml_text(value)}")
+        else:  # what --set does with the value it parsed, without parsing it for every point
+            set_path(data, keys, _copy(value), axis.where(value))
     except UserError as err:
+        assignment = f"{axis.path}={yaml_text(value)}"
         raise UserError(str(err).replace(f"--set {assignment}", axis.where(value))) from None
+
+
+@functools.cache
+def _kind_sections() -> frozenset[str]:
+    from frictionlab.config import kind_sections
+
+    return frozenset(kind_sections())
 
 
 def build(
