@@ -4,11 +4,14 @@
 command on it. `main` is the console entry point.
 """
 
-from frictionlab.cli import (  # noqa: F401
+from frictionlab.cli import (  # noqa: F401  (each declares its command)
     compare,
     estimate,
     listing,
+    plot,
+    report,
     run,
+    schema,
     show,
     sweep,
     validate,
