@@ -15,7 +15,6 @@ results. It ignores Ctrl-C, which the parent handles.
 from __future__ import annotations
 
 import ctypes
-import math
 import os
 import signal
 import sys
@@ -119,8 +118,3 @@ def init_local(parent: int, kernels: list[dict]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _quiet()
     warm(validate(data, "kernel") for data in kernels)
-
-
-def nan_outcome(row: int) -> dict:
-    """The outcome of a row that has not run (for tables of unfinished sweeps)."""
-    return {"row": row, "status": "pending", "diverged_at": math.nan, "metrics": {}}
