@@ -14,7 +14,7 @@ emits these events (docs/logging.md):
                       metrics, wall_time
     estimate_finished source, estimator, metrics, not_finite_from
     file_written      path, size, sha256, kind ("results", "estimates", "recording", …)
-    point_finished    index, estimator, seed, path, status, diverged_at, metrics, wall_time
+    point_finished    index, values, seed, path, status, diverged_at, samples, metrics, wall_time
                       (compare; a sweep's points)
     verify_finished   path, format, identical, differing
     error             message, exit_status                  (the CLI)

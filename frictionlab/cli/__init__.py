@@ -14,6 +14,7 @@ from frictionlab.cli import (  # noqa: F401  (each declares its command)
     runs,
     schema,
     show,
+    sweep,
     validate,
     verify,
     view,

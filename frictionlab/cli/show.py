@@ -15,7 +15,9 @@ from frictionlab.cli.app import app, user_errors
 @app.command()
 @user_errors
 def show(
-    results: Annotated[Path, typer.Argument(metavar="RUN.h5", help="Results file.")],
+    results: Annotated[
+        Path, typer.Argument(metavar="RUN.h5", help="Results file (or a sweep file).")
+    ],
     as_json: options.Json = False,
     scenario_only: Annotated[
         bool,
@@ -27,8 +29,17 @@ def show(
     ] = False,
 ) -> None:
     """Print a results file's status, metrics, signals (shapes, units), the versions that made
-    it and its scenario (YAML). No signal data is read: instant on a file of any size."""
+    it and its scenario (YAML), or a sweep file's table per point. No signal data is read:
+    instant on a file of any size."""
+    from frictionlab.hdf5 import file_format
     from frictionlab.results import load_run
+    from frictionlab.sweep.store import FORMAT as SWEEP_FORMAT
+
+    if file_format(results) == SWEEP_FORMAT:
+        from frictionlab.cli.sweep import show_sweep
+
+        show_sweep(results, as_json)
+        return
 
     run = load_run(results, signals=False)
     if scenario_only:
