@@ -7,18 +7,65 @@ filter): scenarios in YAML, a compiled sampled-data loop, results in HDF5.
     >>> scenario = frictionlab.load_scenario("configs/paper.yaml", ["estimator.gamma=1000"])
     >>> run = frictionlab.simulate(scenario)
     >>> run.metrics["rms_error"], run.status
+
+The names below are imported on first use, so that `import frictionlab` (and the command's entry
+point, frictionlab.entry, which must handle a Ctrl-C from its first milliseconds) is quick.
 """
 
-__version__ = "0.1.0"
+from __future__ import annotations
+
+import sys
+
+if sys.argv[:1] == ["-m"]:  # Python's sys.argv while it locates `python -m frictionlab`'s module
+    from frictionlab import interrupt  # a Ctrl-C from now on is the command's (frictionlab.entry)
+
+    interrupt.install(armed=False)
+
+import importlib
+import types
+from typing import TYPE_CHECKING, Any
 
 from frictionlab.cache import configure_numba
 
+__version__ = "0.1.0"
+
 configure_numba()  # before any compiled block is imported (see frictionlab.cache)
 
-from frictionlab.config import load_scenario  # noqa: E402
-from frictionlab.results import load_run, save_run  # noqa: E402
-from frictionlab.run import Run  # noqa: E402
-from frictionlab.scenario import Scenario  # noqa: E402
-from frictionlab.simulate import simulate  # noqa: E402
+if TYPE_CHECKING:
+    from frictionlab.config import load_scenario
+    from frictionlab.results import load_run, save_run
+    from frictionlab.run import Run
+    from frictionlab.scenario import Scenario
+    from frictionlab.simulate import simulate
 
+_EXPORTS = {
+    "Run": "frictionlab.run",
+    "Scenario": "frictionlab.scenario",
+    "load_run": "frictionlab.results",
+    "load_scenario": "frictionlab.config",
+    "save_run": "frictionlab.results",
+    "simulate": "frictionlab.simulate",
+}
 __all__ = ["Run", "Scenario", "__version__", "load_run", "load_scenario", "save_run", "simulate"]
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'frictionlab' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    setattr(sys.modules[__name__], name, value)
+    return value
+
+
+class _Package(types.ModuleType):
+    """`frictionlab.simulate` is the function, as it always was, not the submodule of that name,
+    which the import system would otherwise set here when it is first imported."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _EXPORTS and isinstance(value, types.ModuleType):
+            return  # the submodule stays in sys.modules; the name is the function's
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

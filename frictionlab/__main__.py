@@ -2,6 +2,6 @@
 
 import sys
 
-from frictionlab.cli import main
+from frictionlab.entry import main
 
 sys.exit(main())

@@ -13,6 +13,7 @@ from typing import Annotated
 
 import typer
 
+from frictionlab import interrupt
 from frictionlab.errors import UserError
 
 
@@ -52,8 +53,7 @@ def user_errors(command):
                 err(f"error: {line}")
             raise typer.Exit(error.exit_code) from None
         except KeyboardInterrupt:
-            err("interrupted: files already saved are complete; none is left half-written")
-            raise typer.Exit(130) from None
+            raise typer.Exit(interrupt.say()) from None
 
     return wrapper
 
@@ -92,12 +92,8 @@ def main() -> int:
         code = app(prog_name="frictionlab", standalone_mode=False)
     except typer.Exit as exit_:
         return exit_.exit_code
-    except typer.Abort:  # Ctrl-C outside a command
-        err("interrupted")
-        return 130
-    except KeyboardInterrupt:
-        err("interrupted")
-        return 130
+    except (typer.Abort, KeyboardInterrupt):  # Ctrl-C outside a command
+        return interrupt.say()
     except Exception as error:
         # click's UsageError (typer vendors click: matched by name, not import)
         if not any(c.__name__ == "UsageError" for c in type(error).__mro__):
