@@ -27,7 +27,14 @@ FORMAT, FORMAT_VERSION = "frictionlab-estimate", 1
 
 def save_estimation(result: Estimation, path: str | Path, force: bool = False) -> Path:
     """Write `result` to an HDF5 file, atomically (as results files are)."""
-    result.path = write_hdf5(path, lambda f: _write(f, result), force, what="estimates")
+    s = result.source
+    size = sum(
+        a.nbytes
+        for a in [s.time, s.position, *([s.velocity] if s.velocity is not None else [])]
+        + [e.vhat for e in result.estimates]
+        + [v for e in result.estimates for v in e.internals.values()]
+    )
+    result.path = write_hdf5(path, lambda f: _write(f, result), force, "estimates", size)
     return result.path
 
 

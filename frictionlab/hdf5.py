@@ -8,12 +8,13 @@ or foreign file becomes the user's one line.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from frictionlab.errors import UserError
-from frictionlab.files import first_line, write_atomically
+from frictionlab.files import NoSpace, disk_full, first_line, kind, size_of, write_atomically
 
 if TYPE_CHECKING:
     import h5py
@@ -28,16 +29,50 @@ READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError, Attribute
 
 
 def write_hdf5(
-    path: str | Path, write: Callable[[h5py.File], None], force: bool = False, what: str = "results"
+    path: str | Path,
+    write: Callable[[h5py.File], None],
+    force: bool = False,
+    what: str = "results",
+    size: int | None = None,
 ) -> Path:
-    """Create the HDF5 file `path` with `write(file)`, atomically (`files.write_atomically`)."""
+    """Create the HDF5 file `path` with `write(file)`, atomically (`files.write_atomically`;
+    `size`: the data's size before compression, for the line a full disk gets).
+
+    HDF5 keeps no chunks in a cache here (`rdcc_nbytes=0`): each chunk goes to disk when it is
+    written, so a full disk is an error of that write, raised to us. With a cache HDF5 meets it
+    later, in the clean-up of a dataset, where h5py can only print it (a traceback per dataset)
+    and then crashes closing the file (a segfault). After a failure the temporary file is cut to
+    nothing before it is closed, so the close has room to write what HDF5 still holds."""
     import h5py
 
     def create(tmp: Path) -> None:
-        with h5py.File(tmp, "w") as f:
+        f = h5py.File(tmp, "w", rdcc_nbytes=0)
+        try:
             write(f)
+            f.flush()
+        except BaseException as err:
+            written = size_of(tmp)
+            _abandon(f, tmp)
+            if isinstance(err, OSError) and disk_full(err):
+                raise NoSpace(written) from None
+            raise
+        f.close()
 
-    return write_atomically(path, create, force, what)
+    return write_atomically(path, create, force, what, size)
+
+
+def _abandon(f, tmp: Path) -> None:
+    """Close the HDF5 file `f` after a failure, saying nothing: it is removed next."""
+    import sys
+
+    with contextlib.suppress(OSError):
+        os.truncate(tmp, 0)
+    hook, sys.unraisablehook = sys.unraisablehook, lambda unraisable: None
+    try:
+        with contextlib.suppress(Exception):
+            f.close()
+    finally:
+        sys.unraisablehook = hook
 
 
 def file_format(path: str | Path) -> str | None:
@@ -46,6 +81,8 @@ def file_format(path: str | Path) -> str | None:
     import h5py
 
     try:
+        if kind(os.stat(path).st_mode) is not None:  # a FIFO would block the open
+            return None
         with h5py.File(path, "r") as f:
             value = f.attrs.get("format")
     except (OSError, ValueError):
@@ -84,8 +121,9 @@ def reading(
     path = Path(path)
     if not path.exists():
         raise UserError(f"{path}: no such {what}")
-    if path.is_dir():
-        raise UserError(f"{path}: is a directory, not a {what}")
+    other = kind(path.stat().st_mode)
+    if other is not None:  # a FIFO would block the open; a device is no file of ours
+        raise UserError(f"{path}: is {other}, not a {what}")
     try:
         with h5py.File(path, "r") as f:
             yield f, check_format(f, path, format_, newest, what)

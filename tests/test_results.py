@@ -234,19 +234,25 @@ def test_newer_format_is_refused(tmp_path, saved):
         frictionlab.load_run(copy)
 
 
-def test_ctrl_c_during_the_write_is_held_until_the_file_is_complete(tmp_path, saved, monkeypatch):
+def test_ctrl_c_during_the_write_replaces_nothing(tmp_path, saved, monkeypatch):
     import signal
 
     run, _ = saved
+    target = tmp_path / "r.h5"
+    target.write_bytes(b"the previous results")
     real = results._write
 
     def interrupted(f, run, compression):
         os.kill(os.getpid(), signal.SIGINT)  # the user hits Ctrl-C mid-write
-        real(f, run, compression)
+        real(f, run, compression)  # held: h5py's own clean-up never sees it
 
+    before = signal.getsignal(signal.SIGINT)
     monkeypatch.setattr(results, "_write", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        results.save_run(run, tmp_path / "r.h5")
-    assert results.load_run(tmp_path / "r.h5").rows == run.rows  # complete, then interrupted
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.h5"]
-    assert signal.getsignal(signal.SIGINT) is not None  # the previous handler is back
+        results.save_run(run, target, force=True)
+    assert target.read_bytes() == b"the previous results"  # not replaced after the Ctrl-C
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.h5"]  # no temporary file
+    assert signal.getsignal(signal.SIGINT) is before  # the previous handler is back
+    monkeypatch.undo()
+    results.save_run(run, target, force=True)  # and the interrupt is not remembered
+    assert results.load_run(target).rows == run.rows

@@ -141,7 +141,7 @@ def check(
             "use --rerun, --rerun-connect or --rrd"
         )
     if rrd is not None:
-        from frictionlab.files import check_name_lengths
+        from frictionlab.files import check_name_lengths, check_writable
 
         rrd = Path(rrd)
         check_name_lengths(rrd)
@@ -155,10 +155,9 @@ def check(
             raise UserError(
                 f"{rrd}: is also a file this command reads or writes; choose another name"
             )
-        if rrd.exists() and not force:
-            raise UserError(f"{rrd}: exists; pass --force to overwrite it")
         if not rrd.parent.is_dir():
             raise UserError(f"{rrd}: no folder {rrd.parent}")
+        check_writable(rrd, force, "recording")  # regular files only; a link to its file
     return url
 
 
@@ -207,11 +206,13 @@ class Stream:
             self.viewer.connect_grpc(url)
             if blueprint is not None:  # active now, also in a viewer that shows an older layout
                 self.viewer.send_blueprint(blueprint, make_active=True, make_default=True)
+        self.force = force
         if self.rrd is not None:
-            from frictionlab.files import part_path, remove_stale_parts
+            from frictionlab.files import destination, part_path, remove_stale_parts
 
-            remove_stale_parts(self.rrd.parent)  # of killed runs, as for results files
-            self.part = part_path(self.rrd)
+            target = destination(self.rrd)  # a symbolic link's file
+            remove_stale_parts(target.parent)  # of killed runs, as for results files
+            self.part = part_path(target)
             self.file = rr.RecordingStream("frictionlab", recording_id=rid)
             self.file.save(self.part, default_blueprint=blueprint)
 
@@ -276,18 +277,23 @@ class Stream:
             except Exception as err:
                 self._lost_viewer(err)
         if self.file is not None:
+            from frictionlab.files import commit, disk_full, size_of, write_error
+
+            assert self.rrd is not None  # a file stream is opened for an .rrd only
             try:
                 self.file.flush()
                 self.file.disconnect()
                 if self.file_error is not None:
                     raise self.file_error
-                assert self.rrd is not None  # a file stream is opened for an .rrd only
-                os.replace(self.part, self.rrd)
-            except Exception as err:
+                commit(self.part, self.rrd, self.force, "recording")
+            except UserError:
                 self.part.unlink(missing_ok=True)
-                raise UserError(
-                    f"{self.rrd}: could not write the recording ({err.__class__.__name__}: {err})"
-                ) from None
+                raise
+            except Exception as err:  # rerun says "file-writer thread shut down", not why
+                full = disk_full(err, self.part.parent)
+                written = size_of(self.part)
+                self.part.unlink(missing_ok=True)
+                raise write_error(self.rrd, err, written, None, "recording", full) from None
 
     def abort(self) -> None:
         """End the streams after a failure (or Ctrl-C): nothing is left under the .rrd's name,
