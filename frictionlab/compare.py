@@ -181,13 +181,12 @@ def plan(
 
 
 def _run_one(text: str, where: str, path: str, force: bool) -> dict:
-    """Worker: simulate the scenario in `text`, save its results file, return its summary."""
+    """Worker: simulate the scenario in `text` into its results file (streamed, as `run` does),
+    return its summary."""
     from frictionlab.config import scenario_from_text
-    from frictionlab.results import save_run
-    from frictionlab.simulate import simulate
+    from frictionlab.experiment import run_to_file
 
-    run = simulate(scenario_from_text(text, where))
-    save_run(run, path, force=force)
+    run = run_to_file(scenario_from_text(text, where), path, force=force)
     return {
         "status": run.status,
         "diverged_at": run.diverged_at,

@@ -5,11 +5,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from frictionlab.files import check_writable
-from frictionlab.results import default_path, save_run
+from frictionlab.files import check_writable, free_bytes, megabytes
+from frictionlab.hdf5 import write_hdf5
+from frictionlab.results import default_path
+from frictionlab.results_writer import RecordWriter
 from frictionlab.run import Run
 from frictionlab.scenario import Scenario
-from frictionlab.simulate import Notify, simulate
+from frictionlab.simulate import Notify, block_rows, record_bytes, stream
 
 
 def run_to_file(
@@ -25,34 +27,66 @@ def run_to_file(
     """Simulate `scenario` and save its results file at `path` (default
     `runs/<name>-<time>.h5`); an existing file is replaced only with `force`.
 
+    The record is written to the (temporary) results file block by block as the kernel runs
+    (frictionlab.simulate.stream), so memory stays bounded whatever the duration; the file is
+    the one `simulate` then `save_run` would write, bit for bit. The returned `Run` has the
+    status, metrics and path, and no signals (`load_run(run.path)` reads them).
+
     With a viewer (`spawn` one, or `connect` to a running one) the run is streamed to it live, a
     chunk at a time; with `rrd` it is also saved as a Rerun recording. Every output is checked
-    before anything runs. A failure or a Ctrl-C leaves no recording; a viewer that goes away costs
-    nothing but the viewer (the results file is saved). `notify` hears of a first-time compile and
-    of a lost viewer."""
+    before anything runs. A failure or a Ctrl-C leaves no results file and no recording; a viewer
+    that goes away costs nothing but the viewer (the results file is saved). `notify` hears of a
+    first-time compile, of a record larger than the disk's free space, and of a lost viewer."""
     path = Path(path) if path is not None else default_path(scenario.name)
     check_writable(path, force)
-    if not (spawn or connect is not None or rrd is not None):
-        run = simulate(scenario, notify=notify)
-        save_run(run, path, force=force)
-        return run
-    from frictionlab.viewer import Live  # rerun is imported only here
-
-    live = Live(  # checks the viewer and the recording's file before anything runs
-        scenario, spawn=spawn, connect=connect, rrd=rrd, force=force, notify=notify, keep=[path]
-    )
-    try:
-        run = simulate(
-            scenario, notify=notify, on_chunk=live.on_chunk, chunk_seconds=live.chunk_seconds
+    size = record_bytes(scenario)
+    free = free_bytes(path.parent)
+    if notify is not None and free is not None and size > free:
+        notify(
+            f"note: the record is {megabytes(size)} before compression and {path.parent} has "
+            f"{megabytes(free)} free; the run may stop on a full disk"
         )
-        live.send_rest(run)  # rerun encodes the rows while the results file is written
-    except BaseException:  # Ctrl-C, or a failing kernel: no recording is left behind
-        live.abort()
-        raise
+    live = None
+    if spawn or connect is not None or rrd is not None:
+        from frictionlab.viewer import Live  # rerun is imported only here
+
+        live = Live(  # checks the viewer and the recording's file before anything runs
+            scenario,
+            spawn=spawn,
+            connect=connect,
+            rrd=rrd,
+            force=force,
+            notify=notify,
+            keep=[path],
+        )
+    runs: list[Run] = []
+
+    def write(f) -> None:
+        from frictionlab.config import scenario_text
+
+        info = {s.name: s for s in scenario.layout().signals}
+        writer = RecordWriter(f, info, scenario_text(scenario))
+
+        def on_block(run, signals, first, stop):
+            writer.append(signals)
+            if live is not None:
+                live.block(run, signals, first, stop)
+
+        chunk = live.chunk_seconds if live is not None else None
+        run = stream(scenario, on_block, notify=notify, rows=block_rows(scenario, chunk))
+        writer.finish(run)
+        runs.append(run)
+
     try:
-        save_run(run, path, force=force)
-    finally:  # the recording is complete either way
-        live.finish(run)
+        write_hdf5(path, write, force, size=size)
+    except BaseException:  # Ctrl-C, a full disk, a failing kernel: no recording either
+        if live is not None:
+            live.abort()
+        raise
+    (run,) = runs
+    run.path = path
+    if live is not None:
+        live.finish(run)  # the final text (status, metrics, results file); the .rrd is put in place
     return run
 
 

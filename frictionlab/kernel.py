@@ -28,20 +28,24 @@ from frictionlab.errors import UserError
 from frictionlab.metrics import ACCUMULATORS
 from frictionlab.record import CORE_SIGNALS
 
-STATUS = {0: "ok", 1: "diverged", 2: "diverged"}
+STATUS = {0: "ok", 1: "diverged", 2: "diverged", 3: "diverged"}
 REASONS = {
     0: "",
     1: "a plant or controller state, or the force, became non-finite",
     2: "|y| exceeded simulation.divergence_limit",
+    3: "a sum the metrics are made of (of e², (v_hat − v)², (F_hat − F)², u² or |Δu|) "
+    "overflowed float64: errors or forces beyond about 1e154",
 }
 
 LOOP = '''
 @njit(cache=True, nogil=True, error_model="numpy")
-def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
+def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
              plant_p, ref_p, est_p, ctl_p, noise, x, est_s, ctl_s, est_out, ctl_out, rec, acc):
     """Samples k_start … k_stop−1 of docs/simulation.md; returns (status, samples done).
 
-    All state lives in the arrays passed in (x, est_s, ctl_s, acc), so consecutive calls over
+    noise[k − k_start] is the noise of sample k; the kept sample k (row r = k / every) goes to
+    rec[r − row0], so that `rec` may hold the whole record (row0 = 0) or one block of it. All
+    state lives in the arrays passed in (x, est_s, ctl_s, acc), so consecutive calls over
     consecutive ranges give the same bits as one call over the whole range."""
     y, v, z = x[0], x[1], x[2]
     n_est, n_ctl, n_ctl_s = est_out.size, ctl_out.size, ctl_s.size
@@ -52,7 +56,7 @@ def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
     while k < k_stop:
         t = k * ts
         yd, yd1, yd2 = reference(ref_p, t)
-        ym = y + noise[k]
+        ym = y + noise[k - k_start]
         if k == 0:
             estimator_init(est_p, est_s, ym)
         vhat = estimator_update(est_p, est_s, ym, v, ts, est_out)
@@ -60,7 +64,7 @@ def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
         f = friction(plant_p, v, z)
 
         if k % every == 0:
-            r = k // every
+            r = k // every - row0
 {record_core}
             for j in range(n_est):
                 rec[r, {n_core} + j] = est_out[j]
@@ -90,6 +94,11 @@ def simulate(k_start, k_stop, ts, substeps, every, limit, steady_after,
             break
         if abs(y) > limit:
             status = 2
+            break
+        # a sum of the metrics that overflowed would make them inf: the run is out of range
+        if not (np.isfinite(sum_e2) and np.isfinite(sum_dv2) and np.isfinite(sum_df2)
+                and np.isfinite(sum_u2) and np.isfinite(sum_abs_du)):
+            status = 3
             break
     x[0], x[1], x[2] = y, v, z
 {store_accumulators}

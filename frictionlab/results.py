@@ -19,7 +19,6 @@ engine="h5netcdf")` or `xarray.open_datatree(path, engine="h5netcdf")` opens it.
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -27,11 +26,10 @@ import numpy as np
 from frictionlab.errors import UserError
 from frictionlab.files import stamped_path
 from frictionlab.hdf5 import reading, text, write_hdf5
-from frictionlab.provenance import stamp
 from frictionlab.record import CORE_NAMES, Signal
+from frictionlab.results_writer import FORMAT, FORMAT_VERSION, RecordWriter
 from frictionlab.run import Run
 
-FORMAT, FORMAT_VERSION = "frictionlab-run", 2
 DIMENSION_SCALE = b"DIMENSION_SCALE"
 
 
@@ -44,55 +42,15 @@ def save_run(
     run: Run, path: str | Path, force: bool = False, compression: str | None = "gzip"
 ) -> Path:
     """Write `run` to `path` atomically; an existing file is replaced only with `force`."""
-    run.path = write_hdf5(path, lambda f: _write(f, run, compression), force)
+    size = sum(v.nbytes for v in run.signals.values())
+    run.path = write_hdf5(path, lambda f: _write(f, run, compression), force, size=size)
     return run.path
 
 
 def _write(f, run: Run, compression: str | None) -> None:
-    scenario = run.scenario_text
-    stamp(f, FORMAT, FORMAT_VERSION)
-    f.attrs.update(
-        {
-            "scenario": scenario,
-            "scenario_sha256": hashlib.sha256(scenario.encode()).hexdigest(),
-            "status": run.status,
-            "diverged_at": float(run.diverged_at),
-            "diverged_reason": run.diverged_reason,
-            "samples": int(run.samples),
-            "wall_time": float(run.wall_time),
-        }
-    )
-    opts = {"compression": compression, "shuffle": True} if compression else {}
-    signals = f.create_group("signals")
-
-    def put(name: str, data: np.ndarray, units: str, description: str):
-        ds = signals.create_dataset(name, data=data, **(opts if data.size else {}))
-        ds.attrs.update({"units": units, "description": description})
-        return ds
-
-    time = put("time", run.signals["time"], "s", run.info["time"].description)
-    time.make_scale("time")
-    f["time"] = time  # a second name for the same dataset: where format_version 1 had it
-    for name, values in run.signals.items():
-        if name == "time":
-            continue
-        s = run.info[name]
-        ds = put(name, np.ascontiguousarray(values), s.units, s.description)
-        ds.dims[0].attach_scale(time)
-        if values.ndim == 2:
-            ds.dims[1].attach_scale(_axis(ds.parent, s))
-    metrics = f.create_group("metrics")
-    metrics.attrs.update({k: np.float64(v) for k, v in run.metrics.items()})
-
-
-def _axis(group, s: Signal):
-    """The dimension scale of `s`'s second axis in `group` (made by its first signal)."""
-    name = s.axis_name
-    if name not in group:
-        axis = group.create_dataset(name, data=np.asarray(s.coordinate(), dtype=np.float64))
-        axis.attrs.update({"units": s.axis_units, "description": s.axis_description})
-        axis.make_scale(name)
-    return group[name]
+    writer = RecordWriter(f, run.info, run.scenario_text, compression)
+    writer.append(run.signals)
+    writer.finish(run)
 
 
 def _ordered(metrics: dict[str, float]) -> dict[str, float]:

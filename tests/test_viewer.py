@@ -301,15 +301,15 @@ def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypat
     url, proc = grpc_server
     monkeypatch.setattr(stream, "VIEWER_FLUSH_SECONDS", 0.0)  # wait for the viewer at every chunk
     monkeypatch.setattr(runs, "LIVE_CHUNK_SECONDS", 2.0)
-    call = viewer.Live.__call__
+    call = viewer.Live.block  # what `run` streams each block through
 
-    def then_kill(self, run, first, stop):
-        call(self, run, first, stop)
+    def then_kill(self, run, signals, first, stop):
+        call(self, run, signals, first, stop)
         if first == 0:
             proc.kill()
             proc.wait()
 
-    monkeypatch.setattr(viewer.Live, "__call__", then_kill)
+    monkeypatch.setattr(viewer.Live, "block", then_kill)
     out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
     result = cli(
         "run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd, "--rerun-connect", url
@@ -515,7 +515,7 @@ def test_ctrl_c_while_logging_leaves_no_recording(cli, tmp_path, monkeypatch):
 
     dead = tmp_path / ".old.rrd.frictionlab-999999999.part"  # of a killed run (no such PID)
     dead.write_bytes(b"half")
-    monkeypatch.setattr(runs, "log_rows", interrupted)
+    monkeypatch.setattr(runs, "log_block", interrupted)  # what `run` logs each block with
     out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
     result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", rrd)
     assert result.exit_code == 130 and "interrupted" in result.stderr

@@ -108,6 +108,13 @@ def log_rows(rec, run, slug: str, first: int = 0, stop: int | None = None) -> No
     )
 
 
+def log_block(rec, signals: dict, slug: str) -> None:
+    """Every row of `signals` (name → rows, as `stream` hands a block over) on the run's entity."""
+    rows = len(signals["time"])
+    widths = {n: v for n, v in signals.items() if n != "time" and (v.ndim == 1 or v.shape[1])}
+    log_signals(rec, entity(slug), {"time": signals["time"], **widths}, 0, rows)
+
+
 def _names(runs, titles):
     return unique(list(titles)) if titles is not None else labels([_scenario_dict(r) for r in runs])
 
@@ -223,9 +230,10 @@ class Live:
     `live.finish(run)`: a run streamed to a viewer as it runs, in chunks of LIVE_CHUNK_SECONDS.
 
     For a file alone there is no chunk callback: the whole run is logged after it (in chunks of
-    CHUNK_ROWS rows: a smaller .rrd, written faster, and the run's wall_time is the loop's alone).
-    `send_rest(run)` sends the rows not sent yet, which rerun encodes in its own thread: call it
-    before writing the results file, so that the two overlap.
+    CHUNK_ROWS rows: a smaller .rrd, written faster). `send_rest(run)` sends the rows not sent
+    yet, which rerun encodes in its own thread: call it before writing the results file, so that
+    the two overlap. With `frictionlab.simulate.stream` (what `run_to_file` uses), `block` sends
+    each block as it comes (blocks of `chunk_seconds`, or of the stream's size for a file alone).
     """
 
     def __init__(
@@ -261,6 +269,13 @@ class Live:
         if self.sent is None:
             self.stream.send(log_text, run, self.label, self.slug)
         self.stream.send(log_rows, run, self.slug, first, stop)
+        self.sent = stop
+
+    def block(self, run, signals: dict, first: int, stop: int) -> None:
+        """The rows [first, stop) of `run`, which `signals` hold (frictionlab.simulate.stream)."""
+        if self.sent is None:
+            self.stream.send(log_text, run, self.label, self.slug)
+        self.stream.send(log_block, signals, self.slug)
         self.sent = stop
 
     def send_rest(self, run) -> None:
