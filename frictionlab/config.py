@@ -16,6 +16,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip, listed
 from frictionlab.scenario import KindOf, Scenario
 
 Loc = tuple
@@ -43,39 +44,61 @@ Loader.add_implicit_resolver(
 )
 
 
+MAX_DEPTH = 32  # nesting of mappings and lists (a scenario's is at most 5)
+
+
 def _compose(text: str, where: str):
     """The node tree of `text` (see `Loader`). Aliases (`*name`) are refused: a scenario has no
-    use for them, and nested ones can expand to gigabytes (or recurse) from a few lines."""
+    use for them, and nested ones can expand to gigabytes (or recurse) from a few lines. So is
+    nesting deeper than MAX_DEPTH, which PyYAML's composer (and pydantic after it) would follow
+    until Python's recursion limit. The events are read first, without recursion."""
+    depth = 0
     for event in yaml.parse(text, Loader=Loader):
         if isinstance(event, yaml.AliasEvent):
             raise UserError(
-                f"{where}:{event.start_mark.line + 1}: YAML aliases (*{event.anchor}) "
+                f"{where}:{event.start_mark.line + 1}: YAML aliases (*{clip(event.anchor)}) "
                 "are not supported: write the value out"
             )
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise UserError(
+                    f"{where}:{event.start_mark.line + 1}: nested more than {MAX_DEPTH} "
+                    "mappings or lists deep; a scenario needs at most a few levels"
+                )
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
     return yaml.compose(text, Loader=Loader)
 
 
-def _construct(node):
-    """The Python data of a composed node (None for an empty document)."""
+def _construct(node, where: str):
+    """The Python data of a composed node (None for an empty document). A value Python cannot
+    hold (an integer of more than 4,300 digits) is a UserError."""
     if node is None:
         return None
     loader = Loader("")
     try:
         return loader.construct_document(node)
+    except ValueError as err:
+        raise UserError(f"{where}: a value cannot be read ({clip(str(err), 200)})") from None
     finally:
         loader.dispose()
 
 
 def load_yaml(text: str, where: str):
     """`text` as YAML (see `Loader`, `_compose`)."""
-    return _construct(_compose(text, where))
+    return _construct(_compose(text, where), where)
 
 
 def read_own_yaml(text: str):
     """YAML that frictionlab wrote itself (a results file's scenario, an estimate file's source):
     read with libyaml's safe loader where there is one, 10x faster, as it needs no line numbers
-    nor checks."""
-    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    nor checks. None when it cannot be read (a damaged or forged file): the callers show what
+    they can without it; validating it (`scenario_from_text`) says what is wrong."""
+    try:
+        return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    except (yaml.YAMLError, RecursionError, ValueError):
+        return None
 
 
 def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
@@ -88,7 +111,7 @@ def _lines(node: yaml.Node, path: Loc, out: dict[Loc, int], where: str) -> None:
             if key in seen:
                 raise UserError(
                     f"{where}:{key_node.start_mark.line + 1}: "
-                    f"{'.'.join(map(str, path + (key,)))}: duplicate key"
+                    f"{clip('.'.join(map(str, path + (key,))))}: duplicate key"
                 )
             seen.add(key)
             _lines(value_node, path + (key,), out, where)
@@ -102,7 +125,7 @@ def parse_yaml(text: str, where: str) -> tuple[dict, dict[Loc, int]]:
     """The mapping in `text` and the line of each key path in it."""
     try:
         node = _compose(text, where)  # the tree gives the lines; its data, the values
-        data = _construct(node)
+        data = _construct(node, where)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""
@@ -137,16 +160,17 @@ def apply_override(data: dict, assignment: str) -> Loc:
     A new kind for a section chosen by kind (`estimator.kind=kalman`, or `estimator=kalman`)
     starts that section from the new kind's defaults: the old kind's keys would not fit it. The
     same kind keeps the section's keys; overrides after it apply on top."""
+    where = f"--set {clip(assignment)}"
     if "=" not in assignment:
-        raise UserError(f"--set {assignment}: expected dotted.path=value")
+        raise UserError(f"{where}: expected dotted.path=value")
     dotted, _, text = assignment.partition("=")
     keys = tuple(dotted.strip().split("."))
     if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", k) for k in keys):
-        raise UserError(f"--set {assignment}: {dotted!r} is not a dotted path of keys")
+        raise UserError(f"{where}: {clip(dotted)!r} is not a dotted path of keys")
     try:
-        value = load_yaml(text, f"--set {assignment}") if text.strip() else None
+        value = load_yaml(text, where) if text.strip() else None
     except yaml.YAMLError:
-        raise UserError(f"--set {assignment}: the value is not a YAML scalar or list") from None
+        raise UserError(f"{where}: the value is not a YAML scalar or list") from None
     sections = kind_sections()
     if keys[0] in sections and len(keys) <= 2 and keys[1:] in ((), ("kind",)):
         if len(keys) == 1 and (isinstance(value, str) or value is True):
@@ -161,7 +185,7 @@ def apply_override(data: dict, assignment: str) -> Loc:
             if value != current:
                 data[keys[0]] = {"kind": value}
                 return keys
-    set_path(data, keys, value, f"--set {assignment}")
+    set_path(data, keys, value, where)
     return keys
 
 
@@ -204,7 +228,8 @@ def _has(container: dict | list, key) -> bool:
 
 def _describe(err: Any, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     """A readable (loc, message) for one pydantic error."""
-    loc, kind, ctx, got = tuple(err["loc"]), err["type"], err.get("ctx", {}), err.get("input")
+    loc, kind, ctx, value = tuple(err["loc"]), err["type"], err.get("ctx", {}), err.get("input")
+    got = _Echo(value)
     bounds = {
         "greater_than": ">",
         "greater_than_equal": ">=",
@@ -249,6 +274,16 @@ def _describe(err: Any, data: dict, root: type[BaseModel]) -> tuple[Loc, str]:
     return loc, message
 
 
+class _Echo:
+    """An input value as an error message echoes it: its repr, clipped (formatting.clip)."""
+
+    def __init__(self, value: Any):
+        self.value = value
+
+    def __repr__(self) -> str:
+        return clip(repr(self.value))
+
+
 def validate_model(
     model: type[BaseModel],
     data: dict,
@@ -265,11 +300,11 @@ def validate_model(
         messages = []
         for err in exc.errors():
             loc, message = _describe(err, data, model)
-            dotted = ".".join(map(str, loc)) or "(top level)"
+            dotted = clip(".".join(map(str, loc)) or "(top level)")
             # the --set that set this value, or created this key (a section the file does not have)
             source = next(
                 (
-                    f"--set {text}"
+                    f"--set {clip(text)}"
                     for path, text in overrides.items()
                     if loc[: len(path)] == path
                     or (path[: len(loc)] == loc and loc and loc not in lines)
@@ -282,7 +317,7 @@ def validate_model(
                 )
                 source = f"{where}:{line}" if line else where
             messages.append(f"{source}: {dotted}: {message}")
-        raise UserError("\n".join(messages)) from None
+        raise UserError("\n".join(listed(messages, what="more problems"))) from None
 
 
 def validate(
@@ -295,13 +330,19 @@ def validate(
     return validate_model(Scenario, data, where, lines, overrides)
 
 
+MAX_TEXT_BYTES = 4 * 2**20  # a scenario or a signal spec (the presets are 2 kB)
+
+
 def read_text(path: Path, what: str) -> str:
-    """The text of `path`; a missing or unreadable file is a one-line UserError naming `what`."""
+    """The text of `path`; a missing or unreadable file, or one that is not a regular file of at
+    most MAX_TEXT_BYTES (a FIFO, /dev/zero), is a one-line UserError naming `what`."""
+    from frictionlab.files import read_input
+
     try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such {what}") from None
-    except (OSError, UnicodeDecodeError) as err:
+        return read_input(path, what, MAX_TEXT_BYTES).decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise UserError(f"{path}: cannot read {what} ({err.__class__.__name__}: {err})") from None
+    except OSError as err:
         raise UserError(f"{path}: cannot read {what} ({err.__class__.__name__}: {err})") from None
 
 

@@ -268,12 +268,12 @@ def _rename(tmp: Path, path: Path, force: bool) -> None:
         os.replace(tmp, path)
 
 
-def read_input(path: str | Path, what: str, limit: int) -> bytes:
-    """The bytes of the input file `path` (a scenario, a signal spec, a CSV): a regular file of
-    at most `limit` bytes, else one line, before anything is read (a FIFO would block; a device
-    such as /dev/zero would be read until memory runs out)."""
+def open_input(path: str | Path, what: str, limit: int) -> int:
+    """A descriptor of the input file `path` (a scenario, a signal spec, a CSV), open for reading:
+    a regular file of at most `limit` bytes, else one line, before anything is read. A FIFO would
+    block the reader; a device such as /dev/zero would be read until memory runs out."""
     path = Path(path)
-    try:
+    try:  # without blocking: opening a FIFO waits for a writer
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise UserError(f"{path}: no such {what}") from None
@@ -281,7 +281,7 @@ def read_input(path: str | Path, what: str, limit: int) -> bytes:
         raise UserError(f"{path}: is a directory, not a {what}") from None
     except OSError as err:
         raise UserError(f"{path}: cannot read the {what} ({err.strerror or err})") from None
-    with os.fdopen(fd, "rb") as f:
+    try:
         st = os.fstat(fd)
         other = kind(st.st_mode)
         if other is not None:
@@ -290,6 +290,15 @@ def read_input(path: str | Path, what: str, limit: int) -> bytes:
             raise UserError(
                 f"{path}: {megabytes(st.st_size)}; a {what} is at most {megabytes(limit)}"
             )
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+def read_input(path: str | Path, what: str, limit: int) -> bytes:
+    """The bytes of the input file `path` (`open_input`)."""
+    with os.fdopen(open_input(path, what, limit), "rb") as f:
         data = f.read(limit + 1)
     if len(data) > limit:  # it grew while we read it
         raise UserError(f"{path}: more than {megabytes(limit)}; a {what} is at most that")

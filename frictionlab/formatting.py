@@ -32,3 +32,23 @@ def number(x: float, spec: str = ".4g", unit: str = "") -> str:
     if not isinstance(x, (int, float)) or not math.isfinite(x):
         return MISSING
     return f"{x:{spec}}{unit}"
+
+
+CLIP = 80  # characters of an input an error message echoes
+MAX_LISTED = 8  # problems an error lists before "… and N more"
+
+
+def clip(text: str, limit: int = CLIP) -> str:
+    """`text` as it is, or its first `limit` characters and how long it was: an error that
+    echoes an input (a 100,000-character --set value) says which, not the whole of it."""
+    text = str(text)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}… ({len(text):,} characters)"
+
+
+def listed(problems: list[str], most: int = MAX_LISTED, what: str = "more") -> list[str]:
+    """The first `most` of `problems`, and how many more there are."""
+    if len(problems) > most:
+        return problems[:most] + [f"… and {len(problems) - most:,} {what}"]
+    return problems

@@ -152,7 +152,9 @@ class Registry(Generic[T]):
 
     def unknown_message(self, kind: object) -> str:
         known = sorted(self)
-        msg = f"unknown {self.what} {kind!r}; registered: {', '.join(known)}"
+        from frictionlab.formatting import clip
+
+        msg = f"unknown {self.what} {clip(repr(kind))}; registered: {', '.join(known)}"
         close = difflib.get_close_matches(str(kind), known, n=1)
         msg += f" (did you mean {close[0]!r}?)" if close else ""
         for name, why in self.broken.items():

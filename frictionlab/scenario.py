@@ -15,6 +15,7 @@ from pydantic_core import core_schema
 from frictionlab import controllers, estimators, integrators, record, references  # noqa: F401  (registries)
 from frictionlab.component import Component, Controller, Estimator, Reference, Section
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip
 from frictionlab.record import Layout
 from frictionlab.registry import CONTROLLERS, ESTIMATORS, INTEGRATORS, REFERENCES, Registry
 
@@ -37,7 +38,7 @@ class KindOf:
         if isinstance(value, Component):
             return value
         if not isinstance(value, dict):
-            raise ValueError(f"expected a mapping with a 'kind' key (got {value!r})")
+            raise ValueError(f"expected a mapping with a 'kind' key (got {clip(repr(value))})")
         kind = value.get("kind", self.default)
         if kind is True:  # YAML reads an unquoted `true` as a boolean; the only key it can mean
             kind = "true"
@@ -88,11 +89,13 @@ class Noise(Section):
     seed: int = Field(1, ge=0, description="seed of numpy's PCG64 generator")
 
 
-# Sizes a run may have: beyond them a typo (a duration in ms, a sample time in s) would allocate
-# gigabytes or run for hours before anything is said.
-MAX_SAMPLES = 100_000_000  # N = duration / Ts: 28 h at 1 kHz; the noise alone is 0.8 GB
+# Sizes a run may have: beyond them a typo (a duration in ms, a sample time in s) would run or
+# write for hours before anything is said. Memory is not what limits them: a run's results file
+# is written block by block (frictionlab.simulate.stream), and the in-memory `simulate` checks
+# its own limit (simulate.MAX_MEMORY_RECORD).
+MAX_SAMPLES = 100_000_000  # N = duration / Ts: 28 h at 1 kHz
 MAX_PLANT_STEPS = 1_000_000_000  # N × substeps: minutes of loop
-MAX_RECORD_BYTES = 4 * 2**30  # the recorded signals: rows × columns × 8 B
+MAX_RECORD_BYTES = 64 * 2**30  # the recorded signals before compression: rows × columns × 8 B
 
 
 def sample_ratio(duration: float, sample_time: float) -> float:
@@ -205,7 +208,8 @@ class Scenario(Section):
             every = -(-self.simulation.samples * columns * 8 // MAX_RECORD_BYTES)
             raise ValueError(
                 f"output.every: {rows:,} rows × {columns} columns would record "
-                f"{rows * columns * 8 / 2**30:.1f} GiB; keep fewer rows "
+                f"{rows * columns * 8 / 2**30:.1f} GiB (at most "
+                f"{MAX_RECORD_BYTES / 2**30:.0f} GiB before compression); keep fewer rows "
                 f"(output.every >= {every})"
             )
         return self

@@ -22,6 +22,7 @@ from pydantic import Field, model_validator
 
 from frictionlab.component import Section
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip
 from frictionlab.scenario import Noise
 
 TWO_PI = 2.0 * math.pi
@@ -141,7 +142,7 @@ def signal_from_text(text: str, where: str) -> SignalSpec:
         line = lines.get(("kind",), 1)
         close = difflib.get_close_matches(str(kind), SIGNALS, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        got = "required" if kind is None else f"unknown signal {kind!r}"
+        got = "required" if kind is None else f"unknown signal {clip(repr(kind))}"
         raise UserError(f"{where}:{line}: kind: {got}; expected one of: {', '.join(SIGNALS)}{hint}")
     return validate_model(SIGNALS[kind], data, where, lines)
 

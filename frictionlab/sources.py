@@ -21,9 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip, listed
 
 RTOL = 1e-3  # a time step off the median by more than this fraction is irregular
 MAX_LISTED = 8  # problems listed before "… and N more"
+MAX_CSV_BYTES = 2 * 2**30  # an hour of a 10 kHz encoder log is about 1 GB
 
 
 @dataclass
@@ -59,9 +61,7 @@ def _span(unit: str, a: int, b: int) -> str:
 
 
 def _listed(problems: list[str]) -> list[str]:
-    if len(problems) > MAX_LISTED:
-        return problems[:MAX_LISTED] + [f"… and {len(problems) - MAX_LISTED} more"]
-    return problems
+    return listed(problems, MAX_LISTED)
 
 
 def missing_problems(values: np.ndarray, what: str, where: str, label, unit: str) -> list[str]:
@@ -187,9 +187,12 @@ def _csv_source(
 ) -> Source:
     import csv
 
+    from frictionlab.files import open_input
+
+    fd = open_input(path, "CSV file", MAX_CSV_BYTES)  # a regular file, of a bounded size
     try:
         # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first column's name
-        with open(path, newline="", encoding="utf-8-sig") as f:
+        with open(fd, newline="", encoding="utf-8-sig") as f:
             reader = csv.reader(f)
             header = next(reader, None)
             if header is None:
@@ -203,8 +206,8 @@ def _csv_source(
             for what, name in wanted.items():
                 if name not in header:
                     raise UserError(
-                        f"{path}:{header_line}: no column {name!r} (columns: "
-                        f"{', '.join(header)}); choose one with --{what}-column"
+                        f"{path}:{header_line}: no column {clip(name)!r} (columns: "
+                        f"{clip(', '.join(header))}); choose one with --{what}-column"
                     )
                 cols[what] = header.index(name)
             values: dict[str, list[float]] = {what: [] for what in cols}
@@ -219,13 +222,13 @@ def _csv_source(
                         value = float(cell) if cell else math.nan
                     except ValueError:
                         raise UserError(
-                            f"{path}:{reader.line_num}: column {wanted[what]!r}: "
-                            f"not a number ({cell!r})"
+                            f"{path}:{reader.line_num}: column {clip(wanted[what])!r}: "
+                            f"not a number ({clip(repr(cell))})"
                         ) from None
                     if math.isinf(value):  # "inf", or a number beyond float64 such as 1e400
                         raise UserError(
-                            f"{path}:{reader.line_num}: column {wanted[what]!r}: "
-                            f"not a finite number ({cell!r})"
+                            f"{path}:{reader.line_num}: column {clip(wanted[what])!r}: "
+                            f"not a finite number ({clip(repr(cell))})"
                         )
                     values[what].append(value)
     except FileNotFoundError:

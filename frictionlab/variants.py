@@ -20,6 +20,7 @@ from typing import Any
 import yaml
 
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip
 
 KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
@@ -46,8 +47,8 @@ class Variant:
 
     @property
     def option(self) -> str:
-        """How errors name it: `--estimator adaptive:gamma=1000`."""
-        return f"--estimator {self.label}"
+        """How errors name it: `--estimator adaptive:gamma=1000` (clipped when long)."""
+        return f"--estimator {clip(self.label)}"
 
     def section(self) -> dict:
         """The estimator section {kind: …, **fields}, dotted keys nested."""
@@ -82,7 +83,7 @@ def parse_variant(spec: str) -> Variant:
     """`KIND[:key=value,…]` → Variant; the kind is checked later, against the registry."""
     from frictionlab.config import load_yaml
 
-    where = f"--estimator {spec}"
+    where = f"--estimator {clip(spec)}"
     kind, _, rest = spec.strip().partition(":")
     kind = kind.strip()
     if not kind:
@@ -94,18 +95,20 @@ def parse_variant(spec: str) -> Variant:
             key = key.strip()
             if not eq:
                 raise UserError(
-                    f"{where}: {item.strip()!r}: expected key=value "
+                    f"{where}: {clip(repr(item.strip()))}: expected key=value "
                     f"(KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50)"
                 )
             if not KEY.match(key) or key == "kind":
-                raise UserError(f"{where}: {key!r} is not a field name (dotted for nested fields)")
+                raise UserError(
+                    f"{where}: {clip(repr(key))} is not a field name (dotted for nested fields)"
+                )
             if key in params:
                 raise UserError(f"{where}: {key} is given twice")
             try:
                 params[key] = load_yaml(text, where) if text.strip() else None
             except yaml.YAMLError:
                 raise UserError(
-                    f"{where}: {key}: the value {text!r} is not a YAML scalar or list"
+                    f"{where}: {key}: the value {clip(repr(text))} is not a YAML scalar or list"
                 ) from None
     return Variant(kind, dict(sorted(params.items())))  # canonical: k=1,gamma=2 is gamma=2,k=1
 

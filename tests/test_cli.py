@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import frictionlab
 from frictionlab.cli import app
 from frictionlab.registry import ALL
 from tests.conftest import CONFIGS
@@ -312,12 +313,24 @@ def test_unphysical_values_and_kinds_are_one_line(override, expected):
     assert expected in line, line
 
 
-def test_a_record_too_large_for_memory_is_refused_before_running():
+def test_a_record_beyond_the_file_limit_is_refused_before_running():
+    # 1e8 rows of 20 columns (14.9 GiB) stream to a file; 200 fuzzy sets more would be 164 GiB
+    long = ["--set", "simulation.duration=1.0e+5", "--set", "output.every=1"]
+    assert invoke("validate", PAPER, *long).exit_code == 0
+    centers = "[" + ", ".join(f"{-1 + 2 * i / 199:.4f}" for i in range(200)) + "]"
     line = one_error_line(
-        invoke("validate", PAPER, "--set", "simulation.duration=1.0e+5", "--set", "output.every=1")
+        invoke("validate", PAPER, *long, "--set", f"controller.fuzzy.centers={centers}")
     )
-    assert "output.every: 100,000,000 rows × 20 columns would record 14.9 GiB" in line
-    assert "(output.every >= 4)" in line
+    assert "output.every: 100,000,000 rows × 215 columns would record 160.2 GiB" in line
+    assert "(at most 64 GiB before compression); keep fewer rows (output.every >= 3)" in line
+
+
+def test_a_record_too_large_for_memory_is_refused_by_simulate(make_scenario):
+    from frictionlab.errors import UserError
+
+    sc = make_scenario("paper", "simulation.duration=1.0e+5", "output.every=1")
+    with pytest.raises(UserError, match=r"record of 14\.9 GiB would not be held in memory"):
+        frictionlab.simulate(sc)  # before anything is allocated or run
 
 
 def test_yaml_aliases_are_refused(bad_file):

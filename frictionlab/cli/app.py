@@ -15,6 +15,9 @@ import typer
 
 from frictionlab import interrupt
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip, listed
+
+MAX_ERROR_LINES, MAX_ERROR_LINE = 20, 1000  # what one error may print, at most
 
 
 def _argument_type(self, ctx):
@@ -49,8 +52,9 @@ def user_errors(command):
         try:
             return command(*args, **kwargs)
         except UserError as error:
-            for line in str(error).splitlines():
-                err(f"error: {line}")
+            # the messages clip what they echo; this bounds any that does not
+            for line in listed(str(error).splitlines(), MAX_ERROR_LINES, "more problems"):
+                err(f"error: {clip(line, MAX_ERROR_LINE)}")
             raise typer.Exit(error.exit_code) from None
         except KeyboardInterrupt:
             raise typer.Exit(interrupt.say()) from None
@@ -100,7 +104,7 @@ def main() -> int:
             raise
         ctx = getattr(error, "ctx", None)
         command = ctx.command_path if ctx is not None else "frictionlab"
-        message = error.format_message()  # type: ignore[attr-defined]
+        message = clip(error.format_message(), MAX_ERROR_LINE)  # type: ignore[attr-defined]
         err(f"error: {command}: {message} (see {command} --help)")
         return 2
     return code if isinstance(code, int) else 0
