@@ -239,7 +239,11 @@ def compare(
     todo = plan(scenario, variants, seed_values, folder)
     for *_, path in todo:
         check_writable(path, force)
-    notes = []
+    from frictionlab.metrics import steady_note
+
+    sim = scenario.simulation
+    steady = steady_note(scenario.metrics.steady_after, sim.samples, sim.sample_time)
+    notes = [steady] if steady else []
     if seeds > 1 and seed_values == [None]:
         notes.append(
             f"noise-free scenario (noise.std = 0): each variant runs once; --seeds {seeds} "

@@ -113,17 +113,30 @@ def best_lag(
     return (s + delta) * ts, False
 
 
+def scale_of(*arrays: np.ndarray) -> float:
+    """A power of two near the largest |value| of `arrays` (1 when there is none): dividing by
+    it is exact, and keeps squares and their sums within float64 (a sine of 1e160 m has errors
+    whose squares overflow), so the metrics of the scaled signals, scaled back, are the metrics
+    of the signals bit for bit wherever those did not overflow."""
+    peak = max((float(np.max(np.abs(a))) for a in arrays if a.size), default=0.0)
+    if not (0.0 < peak < math.inf):
+        return 1.0
+    return math.ldexp(1.0, math.frexp(peak)[1])
+
+
 def metrics(
     vhat: np.ndarray, v: np.ndarray | None, ts: float, first: int, max_shift: int
 ) -> tuple[dict[str, float], bool]:
     """rms_error, max_error [m/s] and lag [s] over samples ≥ first; (metrics, lag at the bound)."""
     if v is None or not np.all(np.isfinite(vhat)):
         return {"rms_error": math.nan, "max_error": math.nan, "lag": math.nan}, False
+    scale = scale_of(vhat, v)
+    vhat, v = vhat / scale, v / scale
     d = vhat[first:] - v[first:]
     lag, at_bound = best_lag(vhat, v, ts, first, max_shift)
     return {
-        "rms_error": float(np.sqrt(np.mean(d * d))),
-        "max_error": float(np.max(np.abs(d))),
+        "rms_error": float(np.sqrt(np.mean(d * d))) * scale,
+        "max_error": float(np.max(np.abs(d))) * scale,
         "lag": lag,
     }, at_bound
 

@@ -48,3 +48,33 @@ def from_accumulators(acc: np.ndarray, n: int, ts: float, x: np.ndarray) -> dict
         "control_variation": float(a["sum_abs_du"] / (n * ts)),
         "final_position": float(x[0]),
     }
+
+
+def steady_note(steady_after: float, samples: int, sample_time: float) -> str | None:
+    """Why rms_error_steady is not defined for a whole run of `samples` samples, if it is not:
+    no sample k has t_k = k·Ts ≥ steady_after (it is at or beyond the duration)."""
+    last = (samples - 1) * sample_time
+    if last >= steady_after:
+        return None
+    return (
+        f"rms_error_steady: no sample at or after metrics.steady_after = {steady_after:g} s "
+        f"(the last is at t = {last:g} s), so it is not defined; set metrics.steady_after "
+        "below the duration"
+    )
+
+
+def notes(metrics: dict[str, float], samples: int, scenario) -> list[str]:
+    """What a run's metrics leave unsaid: why rms_error_steady is not defined (no steady window,
+    or the run stopped before it)."""
+    if not math.isnan(metrics.get("rms_error_steady", 0.0)):
+        return []
+    sim, steady_after = scenario.simulation, scenario.metrics.steady_after
+    note = steady_note(steady_after, sim.samples, sim.sample_time)
+    if note is not None:
+        return [note]
+    if samples < sim.samples:
+        return [
+            f"rms_error_steady: the run stopped at t = {samples * sim.sample_time:g} s, before "
+            f"metrics.steady_after = {steady_after:g} s, so it is not defined"
+        ]
+    return []

@@ -87,14 +87,28 @@ class Run:
     def diverged(self) -> bool:
         return self.status == "diverged"
 
+    @property
+    def notes(self) -> list[str]:
+        """What the metrics leave unsaid (frictionlab.metrics.notes): e.g. why rms_error_steady
+        is not defined. None for a run whose scenario no longer validates."""
+        from frictionlab.errors import UserError
+        from frictionlab.metrics import notes
+
+        try:
+            scenario = self.scenario
+        except UserError:
+            return []
+        return notes(self.metrics, self.samples, scenario)
+
     def summary(self) -> dict:
-        """Status, divergence time, metrics and path: what `--json` prints."""
+        """Status, divergence time, metrics, notes and path: what `--json` prints."""
         return {
             "status": self.status,
             "diverged_at": json_number(self.diverged_at),
             "diverged_reason": self.diverged_reason or None,
             "samples": self.samples,
             "metrics": {k: json_number(v) for k, v in self.metrics.items()},
+            "notes": self.notes,
             "output": str(self.path) if self.path else None,
         }
 

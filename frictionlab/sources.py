@@ -143,7 +143,14 @@ def _signal_source(path: Path) -> Source:
     from frictionlab.signals import load_signal
 
     spec, text = load_signal(path)
-    t, y, v = spec.record()
+    with np.errstate(over="ignore", invalid="ignore"):  # told below, in one line
+        t, y, v = spec.record()
+    bad = np.flatnonzero(~(np.isfinite(y) & np.isfinite(v)))
+    if bad.size:
+        raise UserError(
+            f"{path}: the signal or its derivative is not a finite float64 from t = "
+            f"{t[bad[0]]:g} s on (amplitude × 2π frequency beyond about 1.8e308); make it smaller"
+        )
     ts = spec.sample_time
     base = {
         "simulation": {"sample_time": ts, "duration": t.size * ts},

@@ -265,6 +265,9 @@ def test_cli_table(tmp_path):
         ],
     )
     assert result.exit_code == 0, result.output
-    head, _rule, row = result.stdout.splitlines()[2:5]
+    lines = result.stdout.splitlines()
+    assert lines[1].startswith("note: rms_error_steady: no sample at or after")  # 5 s < 100 s
+    at = next(i for i, line in enumerate(lines) if line.startswith("estimator"))
+    head, _rule, row = lines[at : at + 3]
     assert head.split()[:3] == ["estimator", "status", "diverged_at"]
     assert row.split()[:3] == ["adaptive", "2/2", "diverged"]

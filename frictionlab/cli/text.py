@@ -38,6 +38,7 @@ def metrics(run) -> str:
         lines.append(f"  ({run.diverged_reason}; the samples up to then are kept)")
     for key, value in run.metrics.items():
         lines.append(f"  {key:<20} {number(value, '>12.6g'):>12} {UNITS.get(key, '')}")
+    lines += [f"note: {note}" for note in run.notes]
     return "\n".join(lines)
 
 

@@ -40,6 +40,11 @@ def validate(
         f"{sc.controller.kind_key}, {sim.integrator} x{sim.substeps}, "
         f"{sim.samples} samples of {sim.sample_time:g} s, noise std {sc.noise.std:g} m"
     )
+    from frictionlab.metrics import steady_note
+
+    steady = steady_note(sc.metrics.steady_after, sim.samples, sim.sample_time)
+    if steady:
+        typer.echo(f"note: {steady}")
     if assignments:
         from frictionlab.config import differences
 
