@@ -65,6 +65,9 @@ int main(void) {
         v += h / 6 * (d1[1] + 2 * d2[1] + 2 * d3[1] + d4[1]);
         z += h / 6 * (d1[2] + 2 * d2[2] + 2 * d3[2] + d4[2]);
         if (!isfinite(y) || !isfinite(v) || !isfinite(z) || !isfinite(u) || fabs(y) > 1e6) break;
+        /* the metrics' sums overflowing stops the run too (docs/simulation.md step 7) */
+        if (!isfinite(acc[0]) || !isfinite(acc[4]) || !isfinite(acc[5]) || !isfinite(acc[6]) ||
+            !isfinite(acc[7])) break;
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double secs = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);

@@ -224,7 +224,7 @@ def stream(
     `Run` has the status and metrics, and no signals: the blocks had them. The results are the
     bits of `simulate`."""
     loop = Loop(scenario, notify)
-    rows = rows or block_rows(scenario)
+    rows = min(rows or block_rows(scenario), -(-loop.n // loop.every))  # no more than the run's
     buffer = record_matrix(rows, loop.layout.width)
     run = Run.start(scenario, loop.layout, buffer)
     columns = loop.layout.columns()
