@@ -336,7 +336,7 @@ MAX_TEXT_BYTES = 4 * 2**20  # a scenario or a signal spec (the presets are 2 kB)
 def read_text(path: Path, what: str) -> str:
     """The text of `path`; a missing or unreadable file, or one that is not a regular file of at
     most MAX_TEXT_BYTES (a FIFO, /dev/zero), is a one-line UserError naming `what`."""
-    from frictionlab.files import read_input
+    from frictionlab.inputs import read_input
 
     try:
         return read_input(path, what, MAX_TEXT_BYTES).decode("utf-8")

@@ -5,8 +5,7 @@ when complete, so a killed writer never leaves a half file under the final name;
 of writers that no longer run are removed by the next write in that folder (only these: a user's
 own `.notes.2024.part` is not ours). An existing file is replaced only when asked (`force`), and
 only a regular file: a device, a FIFO, a socket or a directory is refused; a symbolic link is
-followed to its file. A full disk is one line, and nothing is replaced. Inputs are read only from
-regular files of a bounded size (`read_input`).
+followed to its file. A full disk is one line, and nothing is replaced. (Inputs: frictionlab.inputs.)
 """
 
 from __future__ import annotations
@@ -266,40 +265,3 @@ def _rename(tmp: Path, path: Path, force: bool) -> None:
         raise UserError(f"{path}: exists; pass --force to overwrite it") from None
     except OSError:  # no hard links here: the check before the work is the guard
         os.replace(tmp, path)
-
-
-def open_input(path: str | Path, what: str, limit: int) -> int:
-    """A descriptor of the input file `path` (a scenario, a signal spec, a CSV), open for reading:
-    a regular file of at most `limit` bytes, else one line, before anything is read. A FIFO would
-    block the reader; a device such as /dev/zero would be read until memory runs out."""
-    path = Path(path)
-    try:  # without blocking: opening a FIFO waits for a writer
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such {what}") from None
-    except IsADirectoryError:
-        raise UserError(f"{path}: is a directory, not a {what}") from None
-    except OSError as err:
-        raise UserError(f"{path}: cannot read the {what} ({err.strerror or err})") from None
-    try:
-        st = os.fstat(fd)
-        other = kind(st.st_mode)
-        if other is not None:
-            raise UserError(f"{path}: is {other}, not a {what} (a regular file)")
-        if st.st_size > limit:
-            raise UserError(
-                f"{path}: {megabytes(st.st_size)}; a {what} is at most {megabytes(limit)}"
-            )
-    except BaseException:
-        os.close(fd)
-        raise
-    return fd
-
-
-def read_input(path: str | Path, what: str, limit: int) -> bytes:
-    """The bytes of the input file `path` (`open_input`)."""
-    with os.fdopen(open_input(path, what, limit), "rb") as f:
-        data = f.read(limit + 1)
-    if len(data) > limit:  # it grew while we read it
-        raise UserError(f"{path}: more than {megabytes(limit)}; a {what} is at most that")
-    return data

@@ -194,7 +194,7 @@ def _csv_source(
 ) -> Source:
     import csv
 
-    from frictionlab.files import open_input
+    from frictionlab.inputs import open_input
 
     fd = open_input(path, "CSV file", MAX_CSV_BYTES)  # a regular file, of a bounded size
     try:
