@@ -188,7 +188,11 @@ def compare(
     for row in plan.rows:
         assert row.results is not None  # kept: build was given a folder
         check_writable(row.results, force)
-    notes = []
+    from frictionlab.metrics import steady_note
+
+    sim = scenario.simulation
+    steady = steady_note(scenario.metrics.steady_after, sim.samples, sim.sample_time)
+    notes = [steady] if steady else []
     if seeds > 1 and seed_values == [None]:
         notes.append(
             f"noise-free scenario (noise.std = 0): each variant runs once; --seeds {seeds} "

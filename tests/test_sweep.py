@@ -328,8 +328,10 @@ def test_events_of_each_run_and_of_the_file(tmp_path):
     assert [p["index"] for p in points] == [0, 1]
     assert points[1]["values"] == {"estimator.k": "10"} and points[1]["status"] == "ok"
     assert set(points[0]) == {
-        "index", "values", "seed", "status", "diverged_at", "metrics", "wall_time",
+        "index", "values", "seed", "path", "status", "diverged_at", "samples", "metrics",
+        "wall_time",
     }  # fmt: skip
+    assert points[0]["path"] is None and points[0]["samples"] == 1000  # no results file kept
     written = [r.fields for r in records if r.event == "file_written"]
     assert written[-1]["kind"] == "sweep" and written[-1]["size"] > 0
     assert len(written) == 1 + 2  # at the start, then after each batch (of one run: 2 rows left)
@@ -401,10 +403,10 @@ def test_a_full_disk_is_one_line(tmp_path, monkeypatch):
     monkeypatch.setattr(SweepFile, "_write", full)
     path = tmp_path / "s.h5"
     result = cli("sweep", CONFIGS / "paper.yaml", "simulation.duration=1", "-g",
-                 "estimator.k=1,10", "--workers", 1, "--out", path)  # fmt: skip
+                 "estimator.k=1,10", "--workers", 1, "--out", path, "--quiet")  # fmt: skip
     assert result.exit_code == 2
     assert result.stderr.strip().splitlines() == [
-        f"error: {path}: cannot write the sweep file (OSError: [Errno 28] No space left on device)"
+        f"error: {path}: no space left on device (wrote 0.00 MB); nothing was replaced"
     ]
     assert list(tmp_path.iterdir()) == []
 

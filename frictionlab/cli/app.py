@@ -15,7 +15,11 @@ from typing import Annotated
 
 import typer
 
+from frictionlab import interrupt
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip, listed
+
+MAX_ERROR_LINES, MAX_ERROR_LINE = 20, 1000  # what one error may print, at most
 
 log = logging.getLogger("frictionlab.cli")
 
@@ -57,14 +61,14 @@ def user_errors(command):
         except UserError as error:
             status = error.exit_code
             emit(log, "error", message=str(error), exit_status=status)
-            for line in str(error).splitlines():
-                err(f"error: {line}")
+            # the messages clip what they echo; this bounds any that does not
+            for line in listed(str(error).splitlines(), MAX_ERROR_LINES, "more problems"):
+                err(f"error: {clip(line, MAX_ERROR_LINE)}")
             raise typer.Exit(status) from None
         except KeyboardInterrupt:
             status = 130
             emit(log, "error", message="interrupted", exit_status=status)
-            err("interrupted: files already saved are complete; none is left half-written")
-            raise typer.Exit(130) from None
+            raise typer.Exit(interrupt.say()) from None
         except typer.Exit as exit_:
             status = exit_.exit_code
             raise
@@ -161,19 +165,15 @@ def main() -> int:
         code = app(prog_name="frictionlab", standalone_mode=False)
     except typer.Exit as exit_:
         return exit_.exit_code
-    except typer.Abort:  # Ctrl-C outside a command
-        err("interrupted")
-        return 130
-    except KeyboardInterrupt:
-        err("interrupted")
-        return 130
+    except (typer.Abort, KeyboardInterrupt):  # Ctrl-C outside a command
+        return interrupt.say()
     except Exception as error:
         # click's UsageError (typer vendors click: matched by name, not import)
         if not any(c.__name__ == "UsageError" for c in type(error).__mro__):
             raise
         ctx = getattr(error, "ctx", None)
         command = ctx.command_path if ctx is not None else "frictionlab"
-        message = error.format_message()  # type: ignore[attr-defined]
+        message = clip(error.format_message(), MAX_ERROR_LINE)  # type: ignore[attr-defined]
         err(f"error: {command}: {message} (see {command} --help)")
         from frictionlab.jsonlog import late
 
