@@ -396,9 +396,17 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
 
 
 def scenario_text(scenario: Scenario) -> str:
-    """The resolved scenario as YAML (every default filled in): what results files store."""
-    return yaml.safe_dump(
-        scenario.to_dict(), sort_keys=False, allow_unicode=True, default_flow_style=None, width=100
+    """The resolved scenario as YAML (every default filled in): what results files store.
+    Written by libyaml's safe dumper where there is one (the same text, 4x faster: it is made for
+    every run of a sweep), else PyYAML's."""
+    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+    return yaml.dump(
+        scenario.to_dict(),
+        Dumper=dumper,
+        sort_keys=False,
+        allow_unicode=True,
+        default_flow_style=None,
+        width=100,
     )
 
 

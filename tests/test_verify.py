@@ -249,10 +249,14 @@ def test_bad_input_is_one_line_before_any_run(files, tmp_path):
     with h5py.File(newer, "r+") as f:
         f.attrs["format_version"] = 99
     assert "newer than this frictionlab reads" in one_line(newer)
-    sweep = copy(run, tmp_path / "sweep.h5")
+    other = copy(run, tmp_path / "other.h5")
+    with h5py.File(other, "r+") as f:
+        f.attrs["format"] = "frictionlab-other"
+    assert "a 'frictionlab-other' file; verify checks" in one_line(other)
+    sweep = copy(run, tmp_path / "sweep.h5")  # a run's layout under a sweep's name: one line
     with h5py.File(sweep, "r+") as f:
         f.attrs["format"] = "frictionlab-sweep"
-    assert "a 'frictionlab-sweep' file; verify checks" in one_line(sweep)
+    assert one_line(sweep).startswith(f"error: {sweep}: ")
     broken = copy(run, tmp_path / "broken.h5")
     with h5py.File(broken, "r+") as f:
         f.attrs["scenario"] = "plant: {mass: 0}\n"
@@ -313,3 +317,25 @@ def test_check_points_compares_each_points_metrics(files, tmp_path):
     assert report.what == "2 of 9 points re-run"
     names = {d.name for d in report.deviations}
     assert "point 1: metric rms_error" in names and not any(n.startswith("point 0") for n in names)
+
+
+def test_a_sweep_file_is_verified_by_k_of_its_runs(tmp_path):
+    """Re-run rows spread over the grid: an untouched sweep is identical bit for bit; one metric
+    of one row moved by 1 ulp is named, with the row's values."""
+    from frictionlab.sweep import run_sweep
+
+    path = tmp_path / "s.h5"
+    sc = load_scenario(CONFIGS / "paper-noisy.yaml", ["simulation.duration=3"])
+    run_sweep(sc, ["estimator.k=10,100", "estimator.gamma=100,1000"], out=path, seeds=2, workers=1)
+    report = verify(path, points=8)
+    assert report.identical and "8 of 8 points re-run" in report.what
+    with h5py.File(path, "r+") as f:
+        rows = f["rows"][()]
+        rows["rms_error"][-1] = np.nextafter(rows["rms_error"][-1], np.inf)
+        f["rows"][...] = rows
+    changed = verify(path, points=2)  # the first and the last row
+    assert not changed.identical
+    first = changed.first()
+    assert first is not None and "rms_error" in first.name and "estimator.k=100" in first.name
+    assert verify(path, points=1).identical  # the first row alone was not touched
+    assert verify(path, points=2, rtol=1e-15).identical

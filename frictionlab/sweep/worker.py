@@ -22,6 +22,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterable
+from typing import Any
 
 Job = tuple[int, dict, str | None, bool]  # row, scenario data, results path, replace it
 PR_SET_PDEATHSIG = 1
@@ -33,18 +34,28 @@ _parent: int | None = None  # the parent's pid in a local worker (None: any othe
 
 def warm(scenarios: Iterable, notify=None) -> None:
     """Compile (or load) each distinct kernel of `scenarios` once in this process, by simulating
-    one sample of it."""
+    one sample of it; `notify` hears of each compile, and how many kernels there are."""
     from frictionlab.events import quiet
     from frictionlab.simulate import kernel_key, simulate
 
+    todo: dict[tuple[str, ...], Any] = {}
     for sc in scenarios:
-        key = kernel_key(sc)
+        todo.setdefault(kernel_key(sc), sc)
+    for i, (key, sc) in enumerate(todo.items(), 1):
         if key in _warm:
             continue
         sim = sc.simulation.model_copy(update={"duration": sc.simulation.sample_time})
+        told = None if notify is None else _counting(notify, i, len(todo))
         with quiet(logging.getLogger("frictionlab.simulate"), "run_finished"):  # not a result
-            simulate(sc.model_copy(update={"simulation": sim}), notify=notify)
+            simulate(sc.model_copy(update={"simulation": sim}), notify=told)
         _warm.add(key)
+
+
+def _counting(notify, i: int, n: int):
+    """`notify` with "(kernel i of n)" after each message, where there is more than one."""
+    if n == 1:
+        return notify
+    return lambda message: notify(f"{message} (kernel {i} of {n})")
 
 
 def parent_alive() -> bool:
@@ -56,8 +67,8 @@ def run_batch(jobs: list[Job]) -> list[dict]:
     """Simulate each job's scenario (saving its results file when it has a path); return one
     outcome per job: row, status, diverged_at, samples, wall_time, metrics."""
     from frictionlab.config import validate
-    from frictionlab.results import save_run
-    from frictionlab.simulate import simulate
+    from frictionlab.experiment import run_to_file
+    from frictionlab.simulate import stream
 
     out = []
     for row, data, path, force in jobs:
@@ -65,11 +76,11 @@ def run_batch(jobs: list[Job]) -> list[dict]:
             os._exit(1)
         sc = validate(data, f"row {row}")
         warm([sc])
-        run = simulate(sc)
-        if path is not None:
-            if not parent_alive():  # nothing is written for a parent that is gone
-                os._exit(1)
-            save_run(run, path, force=force)
+        if path is None:  # the metrics only: the record is not kept, a block at a time is held
+            run = stream(sc, _drop)
+        else:  # the record streamed to its results file, as `frictionlab run` writes it; a
+            # parent gone by the end of any block gets no file (and PDEATHSIG kills at once)
+            run = run_to_file(sc, path, force=force, on_chunk=_orphan_exits)
         out.append(
             {
                 "row": row,
@@ -81,6 +92,16 @@ def run_batch(jobs: list[Job]) -> list[dict]:
             }
         )
     return out
+
+
+def _drop(run, signals, first: int, stop: int) -> None:
+    """A block of a run whose signals are not kept."""
+
+
+def _orphan_exits(run, first: int, stop: int) -> None:
+    """After each block of a kept run: a worker whose parent is gone writes nothing more."""
+    if not parent_alive():
+        os._exit(1)
 
 
 def _die_with_parent(parent: int) -> None:

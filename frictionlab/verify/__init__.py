@@ -10,9 +10,9 @@ A file's `format` attribute picks its verifier (`VERIFIERS`). A verifier is regi
 `@verifier("frictionlab-…")` and is a function `(path, tolerance, points) -> job`: it reads and
 checks the file and everything needed to re-run it (bad input is a UserError then, before any
 simulation of any file), and returns `job(notify) -> Verification`, which re-runs and compares.
-Run files (frictionlab.verify.runs) and estimate files (frictionlab.verify.estimates) have
-theirs; a file of points (a sweep) builds its job on `frictionlab.verify.points.check_points`
-with the points `spread(n, k)` picks.
+Run files (frictionlab.verify.runs), estimate files (frictionlab.verify.estimates) and sweep files
+(frictionlab.verify.sweeps, on `frictionlab.verify.points.check_points` with the points
+`spread(n, k)` picks) have theirs.
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def file_format_of(path: Path) -> str:
 
 def prepare(path: str | Path, tolerance: Tolerance, points: int | None = None) -> Job:
     """Check the file at `path` and what re-running it needs; the job that re-runs it."""
-    from frictionlab.verify import estimates, runs  # noqa: F401  (register their verifiers)
+    from frictionlab.verify import estimates, runs, sweeps  # noqa: F401  (register their verifiers)
 
     path = Path(path)
     found = file_format_of(path)
