@@ -18,7 +18,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from frictionlab.errors import UserError
 from frictionlab.events import emit
-from frictionlab.sweep.executors import Inline
+from frictionlab.sweep.executors import START_METHOD, Inline, Pool
 from frictionlab.sweep.plan import Plan, PlannedRow
 from frictionlab.sweep.store import SweepFile
 from frictionlab.sweep.worker import Job, warm
@@ -107,13 +107,27 @@ def execute(
     from the start)."""
     skip = set(skip)
     todo = [r for r in plan.rows if r.index not in skip]
-    if isinstance(executor, Inline) or not _all_cached(plan):
-        warm(plan.kernels.values(), notify)  # a compile happens here, once, not in each worker
+    forked = isinstance(executor, Pool) and START_METHOD == "fork"
+    if isinstance(executor, Inline) or forked or not _all_cached(plan):
+        # a compile happens here, once, not in each worker; forked workers find the kernels
+        # loaded in their memory
+        warm(plan.kernels.values(), notify)
     if store is not None:
         store.write()
     batches = Batches(plan, todo, executor.workers)
     ahead = AHEAD * executor.workers if executor.workers > 1 else 1
     results: dict[int, dict] = {}
+    try:
+        _run(plan, executor, batches, ahead, results, store, force_files, on_outcome)
+    except BaseException:
+        if isinstance(executor, Pool):  # its workers are gone: so must their temporary files be
+            _remove_parts(todo)
+        raise
+    return results
+
+
+def _run(plan, executor, batches, ahead, results, store, force_files, on_outcome) -> None:
+    """Submit the batches, record what comes back (see `run`)."""
     with executor:
         in_flight: set = set()
 
@@ -142,7 +156,16 @@ def execute(
                     on_outcome(row, o)
             for _ in done:  # after the record: in this process, a batch runs as it is submitted
                 submit()
-    return results
+
+
+def _remove_parts(rows: list[PlannedRow]) -> None:
+    """The temporary files the stopped workers of a local pool left in the kept results' folders
+    (a worker ended mid-write leaves its `.part`; its process is gone now)."""
+    from frictionlab.files import remove_stale_parts
+
+    for folder in {r.results.parent for r in rows if r.results is not None}:
+        if folder.is_dir():
+            remove_stale_parts(folder)
 
 
 def _mean_wall_time(results: dict[int, dict]) -> float:

@@ -5,8 +5,12 @@ completed), and is a context manager that stops its workers on the way out. The 
 same and so is what runs them (`worker.run_batch`): only the transport differs.
 
 - `Inline`: in this process, one batch at a time (`--workers 1`).
-- `Pool`: `ProcessPoolExecutor` with the 'spawn' start method (numba and fork do not mix); each
-  worker dies with its parent and loads every kernel before its first point (worker.init_local).
+- `Pool`: `ProcessPoolExecutor` whose workers die with their parent and have every kernel of the
+  sweep loaded before their first point (worker.init_local). On Linux they are forked from this
+  process after it has compiled or loaded every kernel (the engine warms them first), so a worker
+  starts in milliseconds with the compiled code in its memory and compiles nothing itself; a
+  spawned worker (elsewhere: macOS's system libraries are not fork-safe) imports numba and
+  frictionlab and loads the kernels from the disk cache, about 0.9 s of CPU each.
 - `Dask`: an existing `distributed` scheduler (`--scheduler tcp://HOST:PORT`); the connection
   is checked, within CONNECT_SECONDS, before any work. Each Dask worker process loads a kernel
   once, before its first point of it (worker.warm, called by run_batch).
@@ -18,6 +22,7 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import queue
+import sys
 from typing import Any
 
 from frictionlab.errors import UserError
@@ -25,6 +30,7 @@ from frictionlab.jsonlog import active
 from frictionlab.sweep.worker import Job, init_local, run_batch
 
 CONNECT_SECONDS = 5
+START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"  # see the module docstring
 
 
 class Inline:
@@ -57,7 +63,7 @@ class Pool:
         self.workers = workers
         self.pool = cf.ProcessPoolExecutor(
             max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
+            mp_context=multiprocessing.get_context(START_METHOD),
             initializer=init_local,
             initargs=(os.getpid(), kernels, active()),  # the workers append to the same log
         )

@@ -126,11 +126,15 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _quiet() -> None:
-    """stdout and stderr to /dev/null (at the file descriptors: numba's and C's output too)."""
+    """stdout and stderr to /dev/null (at the file descriptors: numba's and C's output too), as
+    new file objects: a forked worker must not share the parent's, whose locks another thread
+    (a progress bar's) may have held at the fork."""
     devnull = os.open(os.devnull, os.O_WRONLY)
     for fd in (1, 2):
         os.dup2(devnull, fd)
     os.close(devnull)
+    sys.stdout = open(os.devnull, "w", encoding="utf-8")  # noqa: SIM115  (the process's own)
+    sys.stderr = open(os.devnull, "w", encoding="utf-8")  # noqa: SIM115
 
 
 def init_local(parent: int, kernels: list[dict], log: str | None = None) -> None:
