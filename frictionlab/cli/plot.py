@@ -17,8 +17,9 @@ def plot(
     files: Annotated[
         list[Path],
         typer.Argument(
-            metavar="RUN.h5... | ESTIMATE.h5",
-            help="Results files (one column each, side by side) or one estimate file.",
+            metavar="RUN.h5... | ESTIMATE.h5 | SWEEP.h5...",
+            help="Results files (one column each, side by side), one estimate file, or sweep "
+            "files (their maps side by side).",
         ),
     ],
     out: Annotated[
@@ -39,12 +40,52 @@ def plot(
         ),
     ] = None,
     dpi: Annotated[int, typer.Option("--dpi", metavar="N", help="PNG resolution.")] = 100,
+    x: Annotated[
+        str | None,
+        typer.Option("--x", metavar="PATH", help="A sweep's axis along x (default: its first)."),
+    ] = None,
+    y: Annotated[
+        str | None,
+        typer.Option(
+            "--y",
+            metavar="PATH",
+            help="A sweep's axis along y: a heat map (default: its second; --x alone: a line "
+            "plot).",
+        ),
+    ] = None,
+    metric: Annotated[
+        str | None,
+        typer.Option(
+            "--metric", metavar="NAME", help="A sweep's metric (default: rms_error_steady)."
+        ),
+    ] = None,
+    where: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--where",
+            metavar="PATH=VALUE",
+            help="Draw the slice of a sweep where an axis has this value (repeatable); other "
+            "axes give a panel per value.",
+        ),
+    ] = None,
     force: options.Force = False,
 ) -> None:
     """Draw the paper's figures (output, velocity, control, friction, weights, the estimator's
-    internals) of results files side by side, or an estimate file's estimates and errors; with
+    internals) of results files side by side, an estimate file's estimates and errors, or a
+    sweep's map (a heat map over two axes, a line plot over one, diverged points marked); with
     matplotlib, no display needed."""
     from frictionlab.figures.files import parse_window, plot_files
 
-    path = plot_files(files, out, fmt=fmt, window=parse_window(window), force=force, dpi=dpi)
+    path = plot_files(
+        files,
+        out,
+        fmt=fmt,
+        window=parse_window(window),
+        force=force,
+        dpi=dpi,
+        x=x,
+        y=y,
+        metric=metric,
+        where=where or (),
+    )
     typer.echo(f"saved {path}")

@@ -6,12 +6,22 @@
 
 `run_figure` (frictionlab.figures.runs) draws the paper's figures, one column per run;
 `estimation_figure` (frictionlab.figures.estimates) an estimate file's estimates and errors;
-`plot_files` is what `frictionlab plot` does. Long signals are drawn as their min/max per pixel
-column (frictionlab.figures.decimate), and the figure says so.
+`sweep_figure` (frictionlab.figures.sweeps) a sweep's map: a heat map over two axes or a line
+plot over one, diverged points marked; `plot_files` is what `frictionlab plot` does. Long
+signals are drawn as their min/max per pixel column (frictionlab.figures.decimate), and the
+figure says so.
 """
 
 from frictionlab.figures.estimates import estimation_figure
 from frictionlab.figures.files import parse_window, plot_files, save_figure
 from frictionlab.figures.runs import run_figure
+from frictionlab.figures.sweeps import sweep_figure
 
-__all__ = ["estimation_figure", "parse_window", "plot_files", "run_figure", "save_figure"]
+__all__ = [
+    "estimation_figure",
+    "parse_window",
+    "plot_files",
+    "run_figure",
+    "save_figure",
+    "sweep_figure",
+]

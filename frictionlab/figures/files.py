@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -109,9 +110,14 @@ def plot_files(
     window: tuple[float, float] | None = None,
     force: bool = False,
     dpi: int = DPI,
+    x: str | None = None,
+    y: str | None = None,
+    metric: str | None = None,
+    where: Sequence[str] = (),
 ) -> Path:
-    """Draw the figure of `paths` (run files side by side, or one estimate file) over `window`
-    and save it in the folder `out` (default: the first file's), named after the files; the
+    """Draw the figure of `paths` (run files side by side, one estimate file, or sweep files
+    side by side: their maps of `metric` over `x` × `y`, sliced by `where`) over `window` and
+    save it in the folder `out` (default: the first file's), named after the files; the
     figure's path."""
     from frictionlab.files import check_writable
 
@@ -125,12 +131,15 @@ def plot_files(
     folder = Path(out) if out is not None else files[0].parent
     if folder.exists() and not folder.is_dir():
         raise UserError(f"--out {folder}: is a file; give a folder for the figures")
-    target = folder / figure_name(files, fmt)
+    map_options = [o for o, v in (("--x", x), ("--y", y), ("--metric", metric)) if v is not None]
+    map_options += ["--where"] if where else []
     if "sweep" in kinds:
+        return _plot_sweeps(files, kinds, folder, fmt, window, force, dpi, x, y, metric, where)
+    if map_options:
         raise UserError(
-            f"{files[kinds.index('sweep')]}: sweep maps need the sweep engine's files, which "
-            "this frictionlab does not plot yet; plot its runs or estimates"
+            f"{' and '.join(map_options)}: for sweep files (these are runs or estimates)"
         )
+    target = folder / figure_name(files, fmt)
     if "estimate" in kinds and len(files) > 1:
         raise UserError(
             f"{files[kinds.index('estimate')]}: an estimate file is plotted alone, not with others"
@@ -154,3 +163,29 @@ def draw_files(
 
     runs = [load_run(p) for p in paths]
     return run_figure(runs, window, [str(p) for p in paths], dpi)
+
+
+def _plot_sweeps(files, kinds, folder, fmt, window, force, dpi, x, y, metric, where) -> Path:
+    """The maps of sweep files side by side (frictionlab.figures.sweeps), named
+    `<stems>-<metric>[-<where>…].<fmt>`."""
+    from frictionlab.figures.sweep_data import DEFAULT_METRIC
+    from frictionlab.figures.sweeps import sweep_figure
+    from frictionlab.files import check_writable
+    from frictionlab.sweep.load import load_sweep
+
+    others = [p for p, k in zip(files, kinds) if k != "sweep"]
+    if others:
+        raise UserError(f"{others[0]}: sweep files are plotted with sweep files only")
+    if window is not None:
+        raise UserError("--window: for run and estimate files (a sweep's map has no time axis)")
+    metric = metric or DEFAULT_METRIC
+    sweeps = [load_sweep(p) for p in files]
+    fig = sweep_figure(sweeps, x, y, metric, where, dpi)  # checks the names before any write
+    suffix = "".join(
+        "-" + re.sub(r"[^A-Za-z0-9.+-]+", "", path.strip().rsplit(".", 1)[-1] + value)
+        for path, _, value in (w.partition("=") for w in where)
+    )
+    name = figure_name(files, fmt).removesuffix(f".{fmt}") + f"-{metric}{suffix}.{fmt}"
+    target = folder / name
+    check_writable(target, force, what="figure")
+    return save_figure(fig, target, fmt, force, dpi)
