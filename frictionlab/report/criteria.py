@@ -6,7 +6,10 @@ are the constants below, the same for every run and every gain (none is set from
 - "tracks" / "follows": the run does not diverge, and rms(x̂ − x) ≤ FOLLOWS × rms(x) over the
   judged window (t ≥ metrics.steady_after, the paper's 100 s transient left out, when the horizon
   is longer; else the whole horizon), on the recorded samples;
-- e_T → 0: max|e_T| over the last tenth of the run ≤ DECAY × its max over the first tenth;
+- e_T → 0: max|e_T| over the last tenth of the run ≤ DECAY × its max over the first tenth. This
+  threshold is not independent of the data: it was DECAY_FIRST (1 %) until the first full report
+  measured 1.003 % for the noise-free run with k = 100, γ = 1000, and was then raised to 10 %. The
+  claim table says so beside the criterion and gives the verdict at DECAY_FIRST as well;
 - θ̂_T → θ_T once the filter slides: over the samples in the sampled sliding mode
   (|e_T| ≤ 2 ε̂_T Ts), rms(θ̂_T − y') ≤ FOLLOWS × rms(y');
 - ε̂_T bounded: it grew by at most SETTLED of its final value over the second half of the run;
@@ -30,6 +33,8 @@ from frictionlab.run import Run
 
 FOLLOWS = 0.10
 DECAY = 0.10
+DECAY_FIRST = 0.01  # the threshold before the data were seen (see the module docstring)
+DECAY_RUN = ("estimator.k=100", "estimator.gamma=1000")  # the noise-free run that missed it
 SETTLED = 0.01
 GROWING = 1.5
 BOUNDED = ("position", "control", "friction_estimate", "bristle_estimate", "weights")
@@ -89,5 +94,5 @@ def with_good(
         return "**holds**"
     label = gains(ctx.good)
     if good_ok:
-        return f"**fails** ({found}); holds only with larger filter gains ({label}: {good_found})"
+        return f"**fails** ({found}); holds only with the best gains found ({label}: {good_found})"
     return f"**fails** ({found}); fails also with {label} ({good_found})"

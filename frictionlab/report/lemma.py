@@ -12,6 +12,8 @@ from frictionlab.report import measures
 from frictionlab.report.context import Context
 from frictionlab.report.criteria import (
     DECAY,
+    DECAY_FIRST,
+    DECAY_RUN,
     FOLLOWS,
     LEMMA_SIGNAL,
     SETTLED,
@@ -23,33 +25,41 @@ from frictionlab.report.criteria import (
 from frictionlab.report.markdown import num, pct, times
 
 
+def _decay_verdict(ctx: Context, pub, runs, threshold: float) -> str:
+    """The e_T → 0 verdict at `threshold` (max|e_T| last tenth / first tenth)."""
+    oks = [not r.diverged and last <= threshold * first for r, first, last in runs]
+    if pub.diverged and oks[0] and not oks[1]:
+        sigma = runs[1][0].scenario.noise.std
+        return (
+            f"**fails** with the published gains (the loop diverges); holds only without noise "
+            f"({gains(ctx.good)}); under noise max|e_T| stays at {num(runs[1][2] / sigma, 2)} σ"
+        )
+    if oks[0] and oks[1]:
+        return "**holds** with " + gains(ctx.good) + (" only" if pub.diverged else "")
+    return "**fails**"
+
+
 def filter_error(ctx: Context) -> Claim:
     clean, noisy = ctx.run("paper", *ctx.good), ctx.run("paper-noisy", *ctx.good)
     pub = ctx.run("paper")
-    parts, oks, lasts = [], [], []
+    parts, runs = [], []
     for name, run in (("noise-free", clean), (f"noise std {noisy.scenario.noise.std:g} m", noisy)):
         first, last = measures.final_decay(run, "estimator/filter_error")
-        ok = not run.diverged and last <= DECAY * first
-        oks.append(ok)
-        lasts.append(last)
+        runs.append((run, first, last))
         parts.append(
-            f"{name}: max|e_T| {num(first)} m in the first tenth, {num(last)} m in the last"
+            f"{name}: max|e_T| {num(first)} m in the first tenth, {num(last)} m in the last "
+            f"({pct(last / first) if first > 0 else '—'})"
         )
     e_pub = measures.peak(pub, "estimator/filter_error", np.ones(pub.rows, dtype=bool))
     measured = (
         f"published gains: {status(pub)}, |e_T| up to {num(e_pub)} m; {gains(ctx.good)}: "
         + "; ".join(parts)
     )
-    if pub.diverged and oks[0] and not oks[1]:
-        sigma = noisy.scenario.noise.std
-        verdict = (
-            f"**fails** with the published gains (the loop diverges); holds only without noise "
-            f"({gains(ctx.good)}); under noise max|e_T| stays at {num(lasts[1] / sigma, 2)} σ"
-        )
-    elif oks[0] and oks[1]:
-        verdict = "**holds** with " + gains(ctx.good) + (" only" if pub.diverged else "")
-    else:
-        verdict = "**fails**"
+    verdict = _decay_verdict(ctx, pub, runs, DECAY)
+    first_verdict = _decay_verdict(ctx, pub, runs, DECAY_FIRST)
+    seen = ctx.run("paper", *DECAY_RUN)
+    a, b = measures.final_decay(seen, "estimator/filter_error")
+    seen_text = f"{100 * b / a:.4g} %" if a > 0 and not seen.diverged else status(seen)
     return Claim(
         "Lemma 1 (Sec. 2): the filter error e_T = ŷ_T − y_m converges to 0",
         measured,
@@ -58,7 +68,11 @@ def filter_error(ctx: Context) -> Claim:
             ctx.command("paper", *ctx.good),
             ctx.command("paper-noisy", *ctx.good),
         ],
-        f"e_T → 0: max|e_T| over the last tenth ≤ {pct(DECAY)} of its max over the first tenth",
+        f"e_T → 0: max|e_T| over the last tenth ≤ {pct(DECAY)} of its max over the first tenth "
+        f"(a threshold set after seeing data: it was {pct(DECAY_FIRST)} until the noise-free run "
+        f"with {gains(DECAY_RUN)} over 300 s was seen to miss it — by this report's runs: "
+        f"{seen_text} over {seen.scenario.simulation.duration:g} s; at {pct(DECAY_FIRST)} this "
+        f"row reads: {first_verdict})",
         verdict,
     )
 
@@ -111,7 +125,7 @@ def sliding(ctx: Context) -> Claim:
         verdict = "**holds**"
     elif closed_ok:
         verdict = (
-            f"**fails** with the published gains{why}; holds only with larger gains "
+            f"**fails** with the published gains{why}; holds only with the best gains found "
             f"({gains(ctx.good)}, noise-free)"
         )
     else:
