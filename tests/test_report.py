@@ -21,7 +21,12 @@ SECTIONS = (
     "## The paper's claims",
     "## Figures of the paper's example",
     "## Beyond the paper",
-    "### Filter gains",
+    "### Filter gains: the k × γ map over 5 s",
+    "### How long it keeps tracking: 5 s against 50 s",  # the long horizon is 10 × --duration
+    "### The best gains found: k = ",
+    "### Leakage and dead zone",
+    "#### Leakage (estimator.leakage)",
+    "#### Dead zone (estimator.deadzone)",
     "## Velocity estimators compared",
     "### Closed loop",
     "### Open loop",
@@ -104,7 +109,7 @@ def short_report(tmp_path_factory):
 @pytest.mark.slow
 def test_report_has_every_section_and_its_figures(short_report):
     out, text, result = short_report
-    assert result.stdout.startswith(f"wrote {out / 'reproduction.md'} and 3 figures")
+    assert result.stdout.startswith(f"wrote {out / 'reproduction.md'} and 6 figures")
     positions = [text.index(s) for s in SECTIONS]
     assert positions == sorted(positions)  # in order
     assert "--duration 5 --seeds 2 --workers 2" in text  # the command that made it…
@@ -115,7 +120,7 @@ def test_report_has_every_section_and_its_figures(short_report):
         assert len(row) == 6 and row[5].startswith(("**holds**", "**fails**")), row
         assert "frictionlab " in row[3]  # a command for every claim
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert len(images) == 3
+    assert len(images) == 6
     for image in images:
         data = (out / image).read_bytes()
         assert data.startswith(b"\x89PNG") and len(data) > 20_000
@@ -191,3 +196,83 @@ def test_judged_window_names_the_transient(make_scenario):
     mask, where = criteria.judged(run)
     assert where == "t ≥ 100 s"
     assert math.isclose(run.signals["time"][mask][0], 100.0)
+
+
+# ------------------------------------------------------------------ part B: the maps
+
+
+@pytest.fixture(scope="module")
+def noisy_map(tmp_path_factory):
+    """The noisy k × γ map of the report at --duration 5 --seeds 2, run here independently."""
+    from frictionlab.report.maps import GRIDS
+    from frictionlab.sweep import run_sweep
+
+    sc = load_scenario(
+        CONFIGS / "paper-noisy.yaml", ["metrics.steady_after=0", "simulation.duration=5"]
+    )
+    out = tmp_path_factory.mktemp("sweeps") / "kg.h5"
+    return run_sweep(sc, GRIDS, seeds=2, out=out, workers=1).table
+
+
+@pytest.mark.slow
+def test_best_gains_are_the_best_of_the_noisy_map(short_report, noisy_map):
+    """The rule, applied here to the sweep's own table: the lowest mean error over the seeds
+    among the points where no seed diverged."""
+    _, text, _ = short_report
+    t = noisy_map
+    by = t.groupby(["estimator.k", "estimator.gamma"])
+    clean = by.filter(lambda g: (g["status"] != "diverged").all())
+    means = clean.groupby(["estimator.k", "estimator.gamma"])["rms_error_steady"].mean()
+    k, g = means.idxmin()
+    assert f"### The best gains found: k = {k:g}, γ = {g:g}" in text
+    assert f"{len(means)} points of the noisy k × γ map where no seed diverged over 5 s" in text
+    rows = claim_rows(text)  # the claims try the same gains
+    assert f"k = {k:g}, γ = {g:g}: " in rows[1][2]
+
+
+@pytest.mark.slow
+def test_map_counts_follow_the_criterion(short_report, noisy_map):
+    """ "n of 54 points track": no seed diverged and the mean error ≤ 10 % of rms(y_d) over the
+    window — counted here from an independent sweep and y_d = 3 sin(0.02 π t) on [0, 5] s."""
+    _, text, _ = short_report
+    t = noisy_map
+    tt = np.linspace(0, 5, 200001)
+    limit = criteria.FOLLOWS * float(np.sqrt(np.mean((3 * np.sin(0.02 * np.pi * tt)) ** 2)))
+    points = t.groupby(["estimator.k", "estimator.gamma"])
+    n = sum(
+        (g["status"] != "diverged").all() and g["rms_error_steady"].mean() <= limit
+        for _, g in points
+    )
+    assert f"**Noise std 0.01 m**: {n} of 54 points track" in text
+    assert f"i.e. ≤ {limit:.3g} m" in text
+
+
+def test_an_edited_noise_changes_the_findings(tmp_path):
+    """Nothing is typed in beyond the paper either: double the noise of paper-noisy.yaml and the
+    maps, the best gains and the dead zone's values (multiples of σ) follow."""
+    from frictionlab.report import findings, robust
+
+    configs = tmp_path / "configs"
+    shutil.copytree(CONFIGS, configs)
+    preset = configs / "paper-noisy.yaml"
+    text = preset.read_text()
+    assert "std: 0.01" in text
+    preset.write_text(text.replace("std: 0.01", "std: 0.02"))
+
+    def sections(folder, where):
+        report = build_report(
+            tmp_path / folder,
+            configs=where,
+            duration=2.0,
+            seeds=2,
+            workers=1,
+            sections=[findings.gain_maps, robust.section],
+        )
+        return report.text
+
+    before, after = sections("before", CONFIGS), sections("after", configs)
+    assert "with noise std 0.01 m" in before and "with noise std 0.02 m" in after
+    assert "--grid estimator.deadzone=0,0.01,0.02,0.03,0.05" in before
+    assert "--grid estimator.deadzone=0,0.02,0.04,0.06,0.1" in after
+    table = lambda s: s.split("noise-free / noisy")[1].split("####")[0]  # noqa: E731
+    assert table(before) != table(after)

@@ -10,8 +10,9 @@ Every number and figure of the report comes from the presets in `configs` (and
 `configs/signals`), run by this command: nothing is typed in. Each section is a function of the
 `Context` (frictionlab.report.context) in SECTIONS that returns its markdown; the sections share
 the runs they use (each scenario is simulated once). Adding a section is adding a function to
-SECTIONS: part B of the report adds the gain maps (k × γ, noise-free and noisy), 300 s against
-3000 s, and leakage and dead zone, as functions of their own.
+SECTIONS. The claims and the figures use the best gains of the noisy k × γ map (Context.good,
+frictionlab.report.maps), whichever section asks first; the maps, 300 s against 3000 s and the
+best gains are in frictionlab.report.findings, leakage and dead zone in frictionlab.report.robust.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from frictionlab.errors import UserError
-from frictionlab.report import claims, estimators, sections
+from frictionlab.report import claims, estimators, findings, robust, sections
 from frictionlab.report.context import IMAGES, Context, Notify
 
 NAME = "reproduction.md"
@@ -33,7 +34,10 @@ Section = Callable[[Context], str]
 SECTIONS: list[Section] = [
     claims.section,
     sections.figures,
-    sections.filter_gains,
+    findings.gain_maps,
+    findings.horizons,
+    findings.best,
+    robust.section,
     estimators.closed_loop,
     estimators.open_loop,
 ]

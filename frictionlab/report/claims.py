@@ -67,10 +67,10 @@ def estimate_follows(ctx: Context, estimate: str, truth: str, claim: str, sym: s
     if ok:
         verdict = "**holds**"
     elif clean_ok and noisy_ok:
-        verdict = f"**fails** ({found}); holds only with larger filter gains ({label})"
+        verdict = f"**fails** ({found}); holds only with the best gains found ({label})"
     elif clean_ok:
         verdict = (
-            f"**fails** ({found}); holds only with larger filter gains and no noise "
+            f"**fails** ({found}); holds only with the best gains found and no noise "
             f"({label}: {clean_found}; with noise {noisy_found})"
         )
     else:
@@ -106,28 +106,57 @@ def _growth(run: Run) -> tuple[bool, str]:
 
 
 def theorem(ctx: Context) -> Claim:
+    """Bounded over the report's horizon and over the long one (LONG × longer), with the best
+    gains found; and how many points of the noisy long map run without a diverged seed."""
+    from frictionlab.report.maps import gain_map, window_overrides
+
     pub, pub_noisy = ctx.run("paper"), ctx.run("paper-noisy")
     clean, noisy = ctx.run("paper", *ctx.good), ctx.run("paper-noisy", *ctx.good)
+    long = window_overrides(ctx.scenario("paper"), ctx.horizon, True)[0]
+    far = [ctx.run("paper", *ctx.good, *long), ctx.run("paper-noisy", *ctx.good, *long)]
     results = [(n, *_growth(r)) for n, r in (("noise-free", clean), ("noisy", noisy))]
+    later = [(n, *_growth(r)) for n, r in (("noise-free", far[0]), ("noisy", far[1]))]
+    lmap = gain_map(ctx, noisy=True, long=True)
+    alive = sum(p.runs > 0 and not p.diverged for p in lmap.points.values())
+    T, L = ctx.horizon, lmap.horizon
     measured = (
         f"published gains: noise-free {status(pub)}, noisy {status(pub_noisy)}; "
-        f"{gains(ctx.good)}: "
+        f"{gains(ctx.good)} over {T:g} s: "
         + "; ".join(f"{n}: {text}" for n, _, text in results)
-        + " (max over the second half / the first half)"
+        + f"; over {L:g} s: "
+        + "; ".join(f"{n}: {text}" for n, _, text in later)
+        + " (max over the second half / the first half). Noisy k × γ map over "
+        f"{L:g} s: {alive} of {len(lmap.points)} points run without a diverged seed"
     )
-    if not pub.diverged and not pub_noisy.diverged and all(ok for _, ok, _ in results):
+    short_ok = all(ok for _, ok, _ in results)
+    clean_far, noisy_far = later[0][1], later[1][1]
+    label = gains(ctx.good)
+    if not pub.diverged and not pub_noisy.diverged and short_ok and clean_far and noisy_far:
         verdict = "**holds**"
-    elif all(ok for _, ok, _ in results):
+    elif short_ok and clean_far and noisy_far:
         verdict = (
-            "**fails** with the published gains (the loop diverges); holds only with larger "
-            f"filter gains ({gains(ctx.good)}) for y, u, F̂, ẑ, k̂ — not for ε̂_T (Lemma 1 row)"
+            "**fails** with the published gains (the loop diverges); holds only with the best "
+            f"gains found ({label}) for y, u, F̂, ẑ, k̂ — not for ε̂_T (Lemma 1 row)"
+        )
+    elif short_ok and clean_far:
+        verdict = (
+            f"**fails** with the published gains (the loop diverges); with {label} the signals "
+            f"stay bounded over {T:g} s, and noise-free over {L:g} s, but with noise the loop "
+            f"{status(far[1])}: holds only without noise"
+        )
+    elif short_ok:
+        verdict = (
+            f"**fails** with the published gains (the loop diverges); with {label} it holds "
+            f"over {T:g} s only (over {L:g} s: noise-free {status(far[0])}, noisy "
+            f"{status(far[1])})"
         )
     else:
         verdict = "**fails**"
     return Claim(
         "Theorem (Sec. 4.2): the closed-loop signals stay bounded",
         measured,
-        [ctx.command(p, *o) for p in ("paper", "paper-noisy") for o in ((), ctx.good)],
+        [ctx.command(p, *o) for p in ("paper", "paper-noisy") for o in ((), ctx.good)]
+        + [ctx.command(p, *ctx.good, *long) for p in ("paper", "paper-noisy")],
         f"bounded: no divergence, max|x| over the second half ≤ {GROWING:g} × over the first, for "
         "y, u, F̂, ẑ, k̂",
         verdict,

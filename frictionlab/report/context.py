@@ -13,6 +13,7 @@ from frictionlab.errors import UserError
 from frictionlab.estimate import Estimation
 from frictionlab.run import Run
 from frictionlab.scenario import Scenario
+from frictionlab.sweep.load import Sweep
 
 Notify = Callable[[str], None]
 IMAGES = Path("img") / "reproduction"  # the figures, beside the report
@@ -32,10 +33,11 @@ CLOSED_LOOP = (
 OPEN_LOOP = CLOSED_LOOP[1:]  # on a position record the oracle is the ground truth itself
 SIGNALS = ("sine", "chirp", "sum-of-sines")  # configs/signals/
 PRESETS = ("full-state", "no-compensation", "paper", "paper-noisy", "compare-noisy")
-# Filter gains that track on the paper's example, noisy and noise-free (measured with
-# `frictionlab compare`, configs/compare-noisy.yaml). Part B of the report replaces them by the
-# best gains of the k × γ map.
+# The filter gains the claims fall back on when the noisy k × γ map has no point without a
+# diverged seed (frictionlab.report.maps.best_gains): those of configs/compare-noisy.yaml.
 GOOD_GAINS = ("estimator.k=100", "estimator.gamma=1000")
+LONG = 10  # the long horizon is this many times the short one (300 s → 3000 s)
+DURATION = "simulation.duration="
 
 
 @dataclass
@@ -51,14 +53,39 @@ class Context:
     notify: Notify | None = None
     variants_closed: tuple[str, ...] = CLOSED_LOOP
     variants_open: tuple[str, ...] = OPEN_LOOP
-    good: tuple[str, ...] = GOOD_GAINS
-    good_reason: str = (
-        "the gains of configs/compare-noisy.yaml, chosen there from a few runs; not the best of "
-        "a search"
-    )
     runs: dict[tuple[str, tuple[str, ...]], Run] = field(default_factory=dict)
     estimations: dict[str, Estimation] = field(default_factory=dict)
+    sweeps: dict[str, tuple[Sweep, str]] = field(default_factory=dict)
     figures: list[Path] = field(default_factory=list)
+    best: tuple[tuple[str, ...], str] | None = None  # (overrides, why): set on first use
+
+    @property
+    def good(self) -> tuple[str, ...]:
+        """The filter gains the claims try when the published ones fail: the best of the noisy
+        k × γ map (frictionlab.report.maps.best_gains), as estimator overrides."""
+        return self._best()[0]
+
+    @property
+    def good_reason(self) -> str:
+        return self._best()[1]
+
+    def _best(self) -> tuple[tuple[str, ...], str]:
+        if self.best is None:
+            from frictionlab.report.maps import best_gains
+
+            self.best = best_gains(self)
+        return self.best
+
+    @property
+    def horizon(self) -> float:
+        """The short horizon [s]: the report's duration, else the paper preset's (300 s)."""
+        if self.duration is not None:
+            return min(self.duration, self.scenario("paper").simulation.duration)
+        return self.scenario("paper").simulation.duration
+
+    @property
+    def long_horizon(self) -> float:
+        return LONG * self.horizon
 
     def check(self) -> None:
         """Every preset and signal spec the report runs is there and valid: errors before any
@@ -81,8 +108,9 @@ class Context:
         return path
 
     def overrides(self, extra: tuple[str, ...] = ()) -> list[str]:
-        """`extra`, then the report's horizon when it has one."""
-        horizon = [] if self.duration is None else [f"simulation.duration={self.duration:g}"]
+        """`extra`, then the report's horizon when it has one and `extra` sets none."""
+        own = any(e.startswith(DURATION) for e in extra)
+        horizon = [] if self.duration is None or own else [f"{DURATION}{self.duration:g}"]
         return [*extra, *horizon]
 
     def scenario(self, name: str, *extra: str) -> Scenario:
@@ -99,6 +127,46 @@ class Context:
             self.say(f"  run {self.command(name, *extra)}")
             self.runs[key] = simulate(self.scenario(name, *extra), notify=self.notify)
         return self.runs[key]
+
+    def sweep(
+        self,
+        key: str,
+        name: str,
+        grids: list[str],
+        extra: tuple[str, ...] = (),
+        seeds: int = 1,
+        keep: bool = False,
+    ) -> tuple[Sweep, str]:
+        """The sweep of preset `name` (with `extra` overrides) over `grids` with `seeds` noise
+        seeds, run on first use by the sweep engine in the scratch folder (`keep`: one results
+        file per run there too); the sweep and the `frictionlab sweep` command that makes it."""
+        if key not in self.sweeps:
+            from frictionlab.sweep import run_sweep
+
+            folder = self.scratch / "sweeps"
+            words = ["frictionlab", "sweep", self.shown(self.preset(name))]
+            for g in grids:
+                words += ["--grid", g]
+            words += self.overrides(extra)
+            if seeds > 1:
+                words += ["--seeds", str(seeds)]
+            if keep:
+                words += ["--keep-signals", f"runs/{key}"]
+            words += ["--out", f"runs/{key}.h5"]
+            command = shlex.join(words)
+            self.say(f"  sweep {command}")
+            sweep = run_sweep(
+                self.scenario(name, *extra),
+                grids,
+                seeds=seeds,
+                out=folder / f"{key}.h5",
+                keep=folder / key if keep else None,
+                workers=self.workers,
+                force=True,
+                command=command,
+            )
+            self.sweeps[key] = (sweep, command)
+        return self.sweeps[key]
 
     def signal(self, name: str) -> Path:
         path = self.configs / "signals" / f"{name}.yaml"
