@@ -276,3 +276,36 @@ def test_an_edited_noise_changes_the_findings(tmp_path):
     assert "--grid estimator.deadzone=0,0.02,0.04,0.06,0.1" in after
     table = lambda s: s.split("noise-free / noisy")[1].split("####")[0]  # noqa: E731
     assert table(before) != table(after)
+
+
+def test_map_windows_and_the_reference_rms(make_scenario):
+    """The maps judge t ≥ steady_after (from 0 below it) over T and 10 T, against rms(y_d)
+    there: 3 sin(0.02 π t) over whole periods has rms 3/√2."""
+    from frictionlab.report.maps import reference_rms, window_overrides
+
+    sc = make_scenario("paper")
+    assert window_overrides(sc, 300.0, False) == ((), (100.0, 300.0))
+    assert window_overrides(sc, 300.0, True) == (("simulation.duration=3000",), (100.0, 3000.0))
+    assert window_overrides(sc, 5.0, True) == (
+        ("simulation.duration=50", "metrics.steady_after=0"),
+        (0.0, 50.0),
+    )
+    assert reference_rms(sc, 100.0, 300.0) == pytest.approx(3 / math.sqrt(2), rel=1e-6)
+
+
+def test_robustness_verdict_follows_the_rows():
+    from frictionlab.report.robust import verdict
+
+    def row(value, diverged, tracks, growth=0.001, first=math.nan):
+        return dict(value=value, runs=5, diverged=diverged, tracks=tracks, growth=growth,
+                    first=first)  # fmt: skip
+
+    base = row(0, 5, False, first=1017.0)
+    cured = verdict("leakage", [], [base, row(0.1, 0, True), row(1, 0, True, 0.5)], 3000)
+    assert cured.startswith("without it 5 of 5 seeds diverge within 3000 s")
+    assert "**leakage = 0.1, 1 cures it**" in cured and "bounded with 0.1" in cured
+    survives = verdict("deadzone", [], [base, row(0.01, 0, False)], 3000)
+    assert "**deadzone does not cure it**: with 0.01 every seed runs 3000 s" in survives
+    fails = verdict("deadzone", [], [base, row(0.01, 5, False, first=2.2), row(0.02, 1, False,
+                    first=1568.0)], 3000)  # fmt: skip
+    assert "between 2.2 s and 1568 s" in fails

@@ -153,9 +153,17 @@ def _numeric(values) -> bool:
 
 
 def _empty(ax, text: str) -> None:
-    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=FONT)
-    ax.set_xticks([])
-    ax.set_yticks([])
+    ax.text(
+        0.5,
+        0.5,
+        text,
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        fontsize=FONT,
+        color="#777777",
+    )
+    ax.axis("off")
 
 
 def _note(heat: bool) -> str:

@@ -147,8 +147,7 @@ def theorem(ctx: Context) -> Claim:
     elif short_ok:
         verdict = (
             f"**fails** with the published gains (the loop diverges); with {label} it holds "
-            f"over {T:g} s only (over {L:g} s: noise-free {status(far[0])}, noisy "
-            f"{status(far[1])})"
+            f"over {T:g} s only (over {L:g} s: noise-free {later[0][2]}, noisy {later[1][2]})"
         )
     else:
         verdict = "**fails**"

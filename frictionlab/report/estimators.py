@@ -10,6 +10,7 @@ from frictionlab.compare import COLUMNS, Comparison, compare
 from frictionlab.figures import estimation_figure
 from frictionlab.metrics import UNITS
 from frictionlab.report.context import SIGNALS, Context
+from frictionlab.report.criteria import gains
 from frictionlab.report.markdown import code, num, table
 
 CLOSED_PRESET = "compare-noisy"  # the paper's noisy example set up for compare
@@ -22,6 +23,23 @@ def mean_std(mean: float, std: float) -> str:
     return f"{mean:.4g}" if not math.isfinite(std) else f"{mean:.4g} ± {std:.2g}"
 
 
+def best_variant(ctx: Context) -> str:
+    """The filter with the best gains found, as `compare --estimator` takes it."""
+    values = dict(o.removeprefix("estimator.").split("=", 1) for o in ctx.good)
+    return "adaptive:" + ",".join(f"{k}={v}" for k, v in sorted(values.items()))
+
+
+def variants(ctx: Context) -> tuple[str, ...]:
+    """The closed-loop variants: the report's, and the filter with the best gains found (after
+    the published one) when it is not among them."""
+    best = best_variant(ctx)
+    listed = list(ctx.variants_closed)
+    if best in listed or "adaptive" not in listed:
+        return tuple(listed)
+    listed.insert(listed.index("adaptive") + 1, best)
+    return tuple(listed)
+
+
 def _compare(ctx: Context, noisy: bool) -> tuple[Comparison, str]:
     extra = () if noisy else ("noise.std=0",)
     sc = ctx.scenario(CLOSED_PRESET, *extra)
@@ -31,14 +49,13 @@ def _compare(ctx: Context, noisy: bool) -> tuple[Comparison, str]:
         words += ["--set", o]
     if noisy:
         words += ["--seeds", str(ctx.seeds)]
-    for v in ctx.variants_closed:
+    chosen = variants(ctx)
+    for v in chosen:
         words += ["-e", v]
-    ctx.say(
-        f"  compare {len(ctx.variants_closed)} estimators ({'noisy' if noisy else 'noise-free'})"
-    )
+    ctx.say(f"  compare {len(chosen)} estimators ({'noisy' if noisy else 'noise-free'})")
     result = compare(
         sc,
-        list(ctx.variants_closed),
+        list(chosen),
         folder=folder,
         seeds=ctx.seeds if noisy else 1,
         workers=ctx.workers,
@@ -77,7 +94,8 @@ def closed_loop(ctx: Context) -> str:
             f"({code(ctx.shown(ctx.preset(CLOSED_PRESET)))}: {sc.simulation.duration:g} s), noise "
             f"std {sc.noise.std:g} m over the seeds {seeds[0]}…{seeds[-1]}: mean ± std (ddof 1) "
             "over the runs that did not diverge; a diverged run's metrics are left out. The "
-            "right-hand columns: the same estimators noise-free.",
+            "right-hand columns: the same estimators noise-free. The filter with the best gains "
+            f"found ({gains(ctx.good)}) is {code(best_variant(ctx))}.",
             f"{code(noisy_cmd)}",
             f"{code(clean_cmd)}",
             table(head, rows, "ll" + "r" * len(COLUMNS) + "lr"),

@@ -52,6 +52,15 @@ def by_gamma(points: list[Point]) -> str:
     return "; ".join(parts) or "none"
 
 
+def between(times: list[float]) -> str:
+    """ "between 2.37 s and 115 s" (or "at 2.37 s") of divergence times."""
+    times = [t for t in times if math.isfinite(t)]
+    if not times:
+        return "—"
+    lo, hi = min(times), max(times)
+    return f"at {seconds(lo)}" if lo == hi else f"between {seconds(lo)} and {seconds(hi)}"
+
+
 def span(values: list[float], unit: str) -> str:
     values = [v for v in values if math.isfinite(v)]
     if not values:
@@ -86,7 +95,9 @@ def describe(ctx: Context, m: GainMap, label: str) -> str:
         )
     text += f". {len(every)} diverge with every {'seed' if m.noisy else 'run'}"
     if every:
-        text += f" (first divergence between {span([p.first_diverged for p in every], 's')})"
+        text += (
+            f" (each point's first divergence comes {between([p.first_diverged for p in every])})"
+        )
     if some:
         text += f"; {len(some)} with some of their seeds ({by_gamma(some)})"
     if loose:
@@ -163,8 +174,8 @@ def _longer(short: GainMap, long: GainMap, label: str) -> str:
     if gone:
         times = [p.first_diverged for p in gone]
         text += (
-            f"; {len(gone)} diverge later ({by_gamma(gone)}), the first of their runs between "
-            f"{span(times, 's')}"
+            f"; {len(gone)} diverge later ({by_gamma(gone)}): each point's first divergence "
+            f"comes {between(times)}"
         )
     if drift:
         was = [short.points[(p.k, p.gamma)].mean for p in drift]
@@ -200,11 +211,9 @@ def horizons(ctx: Context) -> str:
     return "\n\n".join(
         [
             f"### How long it keeps tracking: {short:g} s against {long:g} s",
-            f"The same maps over {long:g} s; the error is {METRIC} over the last "
-            f"{clean.window[1] - clean.window[0]:g} s, [{clean.window[0]:g}, {clean.window[1]:g}] "
-            f"s, a window as long as the short map's, so a growing error shows. A point "
-            f"{criterion(clean)}. The full-state loop has {num(full.metrics[METRIC])} m over "
-            "that window.",
+            f"The same maps over {long:g} s; the error is {METRIC} over [{clean.window[0]:g}, "
+            f"{clean.window[1]:g}] s. A point {criterion(clean)}. The full-state loop has "
+            f"{num(full.metrics[METRIC])} m over that window.",
             f"{code(clean.command)}<br>{code(noisy.command)}<br>{code(plot_command([clean, noisy]))}",
             f"![The k × γ map over {long:g} s, noise-free and noisy]({img})",
             "- " + _longer(maps[(False, False)], clean, "Noise-free"),
@@ -236,7 +245,7 @@ def best(ctx: Context) -> str:
         [
             f"### The best gains found: {gains(good)}",
             f"The rule: {ctx.good_reason}. The claim table and "
-            "the figures of the paper's example above use these gains. " + "; ".join(lines) + ".",
+            "the figures of the paper's example above use these gains. " + ". ".join(lines) + ".",
             f"{code(ctx.command('paper', *good, *extra))} and "
             f"{code(ctx.command('paper-noisy', *good, *extra))} (noise seed "
             f"{runs[1].scenario.noise.seed}): noise-free {status(runs[0])}, noisy "

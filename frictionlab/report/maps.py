@@ -3,12 +3,15 @@ noisy (with noise seeds), over the short horizon T and the long one LONG × T, a
 found in them.
 
 The grids are half-decade steps (1, 3, 10, …) that hold the published k = 1, γ = 0.5. Each map
-is a sweep (frictionlab.sweep) of a preset. Its metric is rms_error_steady over a window of the
-same length at the end of either horizon: [steady_after, T] (the whole of a horizon shorter than
-steady_after), and its last T − steady_after seconds at LONG × T — so the two maps compare the
-error after the transient with the error late in a long run. A point *tracks* when no seed
-diverged and its mean error is at most FOLLOWS × rms(y_d) over that window (the claim table's
-criterion, frictionlab.report.criteria).
+is a sweep (frictionlab.sweep) of a preset. Its metric is rms_error_steady, the error after the
+paper's transient: over [steady_after, T] and [steady_after, LONG × T] (from 0 when the short
+horizon is no longer than steady_after), the window the claim table judges a run on. A point
+*tracks* when no seed diverged and its mean error is at most FOLLOWS × rms(y_d) over that window
+(the claim table's criterion, frictionlab.report.criteria).
+
+(A first version judged the long horizon on its last T − steady_after seconds only, a window as
+long as the short one's; the best gains' noise-free run showed why that is too lenient: it
+oscillates with growing amplitude from about 1800 s, settles by 2800 s, and passed.)
 """
 
 from __future__ import annotations
@@ -79,21 +82,22 @@ def window_overrides(sc: Scenario, short: float, long: bool) -> tuple[tuple[str,
     """(the overrides of a map's horizon, its metric window (t0, t1)) — see the module."""
     after = sc.metrics.steady_after
     start = after if after < short else 0.0
+    window = () if start == after else ("metrics.steady_after=0",)
     if not long:
-        extra = () if start == after else ("metrics.steady_after=0",)
-        return extra, (start, short)
+        return window, (start, short)
     end = LONG * short
-    begin = end - (short - start)
-    return (f"simulation.duration={end:g}", f"metrics.steady_after={begin:g}"), (begin, end)
+    return (f"simulation.duration={end:g}", *window), (start, end)
 
 
-def reference_rms(sc: Scenario, t0: float, t1: float, samples: int = 20001) -> float:
+def reference_rms(sc: Scenario, t0: float, t1: float, samples: int = 20000) -> float:
     """rms(y_d) over [t0, t1] [m], from the scenario's reference block (its compiled
-    `evaluate`) on `samples` evenly spaced times."""
+    `evaluate`) at the midpoints of `samples` equal steps (exact for a sine over whole
+    periods)."""
     ref = sc.reference
     evaluate = importlib.import_module(ref.module_name()).evaluate
     p = ref.parameters(sc)
-    y = np.array([evaluate(p, t)[0] for t in np.linspace(t0, t1, samples)])
+    times = t0 + (np.arange(samples) + 0.5) * (t1 - t0) / samples
+    y = np.array([evaluate(p, t)[0] for t in times])
     return float(np.sqrt(np.mean(y * y)))
 
 

@@ -130,7 +130,8 @@ def verdict(name: str, short: list[dict], long: list[dict], horizon: float) -> s
     first = [r["first"] for r in on if math.isfinite(r["first"])]
     return head + (
         f"**{name} does not cure it**: with every value tried some seeds diverge within "
-        f"{horizon:g} s (the first between {seconds(min(first))} and {seconds(max(first))})"
+        f"{horizon:g} s (each value's first divergence comes between {seconds(min(first))} "
+        f"and {seconds(max(first))})"
         if first
         else f"**{name}: no value tried runs**"
     )
