@@ -30,23 +30,32 @@ def report(
         typer.Option(
             "--duration",
             metavar="SECONDS",
-            help="Shorten every scenario and signal to this horizon (a quick run; default: the "
-            "presets' 300 s).",
+            help="Shorten every scenario and signal to this horizon, and the long horizon to 10 "
+            "times it (a quick run; default: the presets' 300 s, and 3000 s).",
         ),
     ] = None,
     seeds: Annotated[
-        int, typer.Option("--seeds", metavar="N", help="Noise seeds of the comparison.")
+        int,
+        typer.Option(
+            "--seeds",
+            metavar="N",
+            help="Noise seeds of the noisy maps, the leakage and dead-zone sweeps and the "
+            "comparison.",
+        ),
     ] = 5,
     workers: Annotated[
         int | None,
         typer.Option(
-            "--workers", metavar="N", help="Worker processes of the comparison (default: CPUs)."
+            "--workers",
+            metavar="N",
+            help="Worker processes of the sweeps and the comparison (default: CPUs).",
         ),
     ] = None,
     quiet: options.Quiet = False,
 ) -> None:
-    """Run the paper's example, the claims' checks and the estimator comparisons, and write the
-    reproduction report with its claim table and figures. Every number in it comes from this run."""
+    """Run the paper's example, the claims' checks, the k × γ maps (300 s and 3000 s, noise-free
+    and noisy), leakage and dead zone, and the estimator comparisons, and write the reproduction
+    report with its claim table and figures. Every number in it comes from this run."""
     from frictionlab.report import build_report
 
     result = build_report(
