@@ -17,7 +17,10 @@ this one process:
 - `cpu_efficiency`: the CPU seconds of the serial pass ÷ the CPU seconds the sweep took in this
   process and its workers (start-up, kernel loads, IPC, the sweep file included). It does not
   depend on what else the machine runs, and bounds the ratio a quiet machine can reach (which
-  also loses the workers' idle time at start and at the tail).
+  also loses the workers' idle time at start and at the tail);
+- `machine_ratio`: what the machine itself gives: the serial pass run in `cores` forked
+  processes at once, its time alone ÷ the time they take together (1 on cores that scale
+  perfectly; a virtual machine's cores often do not). No sweep can beat it.
 
 Prints one JSON object. Usage: python benchmarks/sweep.py [--cores N] [--repeat R]
 """
@@ -54,6 +57,23 @@ def serial_seconds(plan) -> tuple[float, float]:
         times.append(time.perf_counter() - start)
         cpu += time.process_time() - start_cpu
     return statistics.fmean(times), cpu
+
+
+def machine_ratio(plan, cores: int) -> float:
+    """The serial pass alone ÷ the same pass in `cores` processes at once (see the docstring)."""
+    import multiprocessing
+
+    start = time.perf_counter()
+    serial_seconds(plan)
+    alone = time.perf_counter() - start
+    context = multiprocessing.get_context("fork")
+    processes = [context.Process(target=serial_seconds, args=(plan,)) for _ in range(cores)]
+    start = time.perf_counter()
+    for p in processes:
+        p.start()
+    for p in processes:
+        p.join()
+    return alone / (time.perf_counter() - start)
 
 
 def proc_cpu(pids) -> float:
@@ -158,7 +178,14 @@ def main() -> None:
                         measured["steady_ratio"] = measured["steady_points_per_s"] / ideal
                         samples[name].append(measured)
                 run = statistics.median(serial)
-                entry: dict = {"run_seconds": run, "ideal_points_per_s": args.cores / run}
+                ceiling = statistics.median(
+                    machine_ratio(plan, args.cores) for _ in range(args.repeat)
+                )
+                entry: dict = {
+                    "run_seconds": run,
+                    "ideal_points_per_s": args.cores / run,
+                    "machine_ratio": ceiling,
+                }
                 for name, runs in samples.items():
                     entry[name] = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
                 out["grids"][label] = entry
