@@ -12,10 +12,25 @@ signals are drawn as their min/max per pixel column (frictionlab.figures.decimat
 figure says so.
 """
 
+from typing import TYPE_CHECKING, Any
+
 from frictionlab.figures.estimates import estimation_figure
 from frictionlab.figures.files import parse_window, plot_files, save_figure
 from frictionlab.figures.runs import run_figure
-from frictionlab.figures.sweeps import sweep_figure
+
+if TYPE_CHECKING:
+    from frictionlab.figures.sweeps import sweep_figure
+
+
+def __getattr__(name: str) -> Any:
+    """`sweep_figure` on first use: it needs the sweep engine (and numba), which plotting a run
+    does not."""
+    if name == "sweep_figure":
+        from frictionlab.figures.sweeps import sweep_figure
+
+        return sweep_figure
+    raise AttributeError(f"module 'frictionlab.figures' has no attribute {name!r}")
+
 
 __all__ = [
     "estimation_figure",

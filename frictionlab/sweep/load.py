@@ -13,12 +13,14 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from frictionlab.scenario import Scenario
 from frictionlab.sweep.grid import ESTIMATOR, Axis
+
+if TYPE_CHECKING:
+    from frictionlab.scenario import Scenario
 
 DATA = ("status", "diverged_at", "wall_time")
 NOT_METRICS = {"row", "point", "seed", "status", "diverged_at", "samples", "wall_time", "results"}
