@@ -21,7 +21,7 @@ from pydantic import BaseModel, ValidationError
 
 from frictionlab.errors import UserError
 from frictionlab.events import emit, enabled
-from frictionlab.formatting import clip, listed
+from frictionlab.formatting import clip, flatten, listed
 from frictionlab.scenario import KindOf, Scenario
 
 Loc = tuple
@@ -410,16 +410,6 @@ def scenario_text(scenario: Scenario) -> str:
     )
 
 
-def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
-    """Nested mappings as dotted paths to their leaves (lists are leaves)."""
-    if not isinstance(data, dict) or not data:
-        return {prefix: data}
-    out: dict[str, Any] = {}
-    for key, value in data.items():
-        out.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
-    return out
-
-
 def differences(before: Scenario, after: Scenario) -> dict[str, tuple[str, str]]:
     """The values that differ between two scenarios: dotted path → (before, after), as YAML
     scalars ("—" where a path is absent, e.g. the keys of another estimator kind)."""
@@ -430,7 +420,7 @@ def differences(before: Scenario, after: Scenario) -> dict[str, tuple[str, str]]
         text = yaml.safe_dump(value, default_flow_style=True, width=1 << 20).strip()
         return text.removesuffix("...").strip()
 
-    a, b = _flat(before.to_dict()), _flat(after.to_dict())
+    a, b = flatten(before.to_dict()), flatten(after.to_dict())
     return {
         path: (show(a.get(path, _ABSENT)), show(b.get(path, _ABSENT)))
         for path in [*a, *(p for p in b if p not in a)]

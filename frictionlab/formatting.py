@@ -55,3 +55,14 @@ def listed(problems: list[str], most: int = MAX_LISTED, what: str = "more") -> l
     if len(problems) > most:
         return problems[:most] + [f"… and {len(problems) - most:,} {what}"]
     return problems
+
+
+def flatten(data: Any, prefix: str = "") -> dict[str, Any]:
+    """Nested mappings as dotted paths to their leaves (lists are leaves; an empty mapping is
+    one)."""
+    if not isinstance(data, dict) or not data:
+        return {prefix: data}
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        out.update(flatten(value, f"{prefix}.{key}" if prefix else str(key)))
+    return out

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from frictionlab.errors import UserError
+from frictionlab.formatting import flatten
 from frictionlab.verify.diff import Tolerance, compare_number
 
 CONFIGS, GOLDEN = Path("configs"), Path("tests/golden")
@@ -109,14 +110,9 @@ def update(configs: Path = CONFIGS, golden: Path = GOLDEN) -> list[Path]:
     return written
 
 
-def _flatten(values: dict, prefix: str = "") -> dict:
-    out = {}
-    for key, value in values.items():
-        if isinstance(value, dict):
-            out.update(_flatten(value, f"{prefix}{key}."))
-        else:
-            out[f"{prefix}{key}"] = math.nan if value is None else value
-    return out
+def _flatten(values: dict) -> dict:
+    """Dotted paths to the numbers (null, as JSON writes NaN: NaN)."""
+    return {k: math.nan if v is None else v for k, v in flatten(values).items()}
 
 
 def check(

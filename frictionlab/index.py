@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from frictionlab.errors import UserError
-from frictionlab.formatting import jsonable
+from frictionlab.formatting import flatten, jsonable
 
 KEY_METRICS = ("rms_error", "rms_error_steady", "rms_velocity_error", "control_variation")
 SORT_KEYS = ("file", "created", "wall_time", "diverged_at")  # besides the metrics
@@ -51,15 +51,6 @@ def _defaults(kind: str) -> dict:
         return {}
 
 
-def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
-    if not isinstance(data, dict) or not data:
-        return {prefix: data}
-    out: dict[str, Any] = {}
-    for key, value in data.items():
-        out.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
-    return out
-
-
 def estimator_label(section: Any) -> str:
     """`kind:key=value,…` with the fields that differ from the kind's defaults (as compare's
     variants are written), `kind` alone when none does."""
@@ -68,10 +59,10 @@ def estimator_label(section: Any) -> str:
     if not isinstance(section, dict):
         return str(section)
     kind = str(section.get("kind", "adaptive"))
-    default = _flat(_defaults(kind)) if _defaults(kind) else {}  # unknown kind: every field
+    default = flatten(_defaults(kind)) if _defaults(kind) else {}  # unknown kind: every field
     missing = object()
     params = {
-        k: v for k, v in _flat(section).items() if k != "kind" and default.get(k, missing) != v
+        k: v for k, v in flatten(section).items() if k != "kind" and default.get(k, missing) != v
     }
     return Variant(kind, dict(sorted(params.items()))).label
 

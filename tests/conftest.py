@@ -26,3 +26,26 @@ def scenario(preset: str = "paper", *overrides: str):
 @pytest.fixture
 def make_scenario():
     return scenario
+
+
+def invoke(*args, env=None):
+    """The `frictionlab` command in this process (typer's CliRunner), arguments as text."""
+    from typer.testing import CliRunner
+
+    from frictionlab.cli import app
+
+    return CliRunner().invoke(app, [str(a) for a in args], env=env)
+
+
+def error_lines(result) -> list[str]:
+    """The error lines of a command that refused its input: exit status 2, no traceback."""
+    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
+    assert "Traceback" not in result.stderr + result.stdout
+    return result.stderr.strip().splitlines()
+
+
+def one_error_line(result) -> str:
+    """The one error line of a command that refused its input (see `error_lines`)."""
+    lines = error_lines(result)
+    assert len(lines) == 1, lines
+    return lines[0]

@@ -12,25 +12,12 @@ import warnings
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from frictionlab.cli import app
 from frictionlab.estimate import metrics as estimate_metrics
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, error_lines, invoke
 
-runner = CliRunner()
 PAPER = str(CONFIGS / "paper.yaml")
 DEEP = "[" * 488 + "]" * 488
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def error_lines(result) -> list[str]:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    assert "Traceback" not in result.stderr + result.stdout
-    return result.stderr.strip().splitlines()
 
 
 def one_line(result) -> str:

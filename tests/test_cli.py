@@ -9,28 +9,13 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import frictionlab
-from frictionlab.cli import app
 from frictionlab.registry import ALL
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, invoke, one_error_line
 
-runner = CliRunner()
 PAPER = str(CONFIGS / "paper.yaml")
 SHORT = ["--set", "simulation.duration=2"]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def one_error_line(result) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    assert "Traceback" not in result.stderr + result.stdout
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, lines
-    return lines[0]
 
 
 @pytest.fixture

@@ -6,30 +6,14 @@ import math
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from frictionlab.cli import app
 from frictionlab.figures.decimate import GROWTH, before_blow_up, envelope
 from frictionlab.figures.panels import DIVERGENCE
 from frictionlab.figures.runs import run_figure
 from frictionlab.figures.style import COLUMN_WIDTH, DPI
 from frictionlab.results import save_run
 from frictionlab.simulate import simulate
-from tests.conftest import CONFIGS, scenario
-
-runner = CliRunner()
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def one_error_line(result) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    assert "Traceback" not in result.stderr + result.stdout
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, lines
-    return lines[0]
+from tests.conftest import CONFIGS, invoke, one_error_line, scenario
 
 
 @pytest.fixture(scope="module")

@@ -13,21 +13,14 @@ from datetime import datetime
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import frictionlab
 from frictionlab import jsonlog
-from frictionlab.cli import app
 from frictionlab.events import emit, quiet
 from frictionlab.formatting import jsonable
-from tests.conftest import CONFIGS, ROOT, scenario
+from tests.conftest import CONFIGS, ROOT, invoke, scenario
 
-runner = CliRunner()
 SHORT = ["--set", "simulation.duration=2"]
-
-
-def invoke(*args, env=None):
-    return runner.invoke(app, [str(a) for a in args], env=env)
 
 
 def events(path) -> list[dict]:

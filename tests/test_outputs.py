@@ -19,22 +19,15 @@ from pathlib import Path
 
 import h5py
 import pytest
-from typer.testing import CliRunner
 
 from frictionlab import results, results_writer
-from frictionlab.cli import app
 from frictionlab.errors import UserError
 from frictionlab.files import write_atomically
-from tests.conftest import CONFIGS, ROOT
+from tests.conftest import CONFIGS, ROOT, invoke
 
-runner = CliRunner()
 FULL = str(CONFIGS / "full-state.yaml")
 SINE = str(CONFIGS / "signals" / "sine.yaml")
 SHORT = ["--set", "simulation.duration=1"]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 def one_line(result, code=2) -> str:

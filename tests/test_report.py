@@ -7,16 +7,13 @@ import shutil
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from frictionlab.cli import app
 from frictionlab.config import load_scenario
 from frictionlab.report import build_report, claims, criteria, measures
 from frictionlab.run import Run
 from frictionlab.simulate import simulate
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, invoke
 
-runner = CliRunner()
 SECTIONS = (
     "## The paper's claims",
     "## Figures of the paper's example",
@@ -32,10 +29,6 @@ SECTIONS = (
     "### Open loop",
     "## How this report was made",
 )
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 def claim_rows(text: str) -> list[list[str]]:

@@ -6,19 +6,12 @@ import json
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import frictionlab
-from frictionlab.cli import app
 from frictionlab.config import load_scenario, scenario_text
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, invoke
 
-runner = CliRunner()
 SHORT = ["--set", "simulation.duration=2"]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 @pytest.fixture(scope="module")

@@ -5,19 +5,12 @@ import json
 
 import h5py
 import pytest
-from typer.testing import CliRunner
 
 from frictionlab import index as index_module
-from frictionlab.cli import app
 from frictionlab.index import estimator_label, index
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, invoke
 
-runner = CliRunner()
 SHORT = ["--set", "simulation.duration=2"]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 @pytest.fixture(scope="module")

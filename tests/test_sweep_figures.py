@@ -9,9 +9,7 @@ import numpy as np
 import pytest
 from matplotlib.collections import QuadMesh
 from matplotlib.patches import Rectangle
-from typer.testing import CliRunner
 
-from frictionlab.cli import app
 from frictionlab.figures.maps import seconds
 from frictionlab.figures.panels import DIVERGENCE
 from frictionlab.figures.sweep_data import cells, log_axis, select
@@ -20,24 +18,11 @@ from frictionlab.results import save_run
 from frictionlab.simulate import simulate
 from frictionlab.sweep import run_sweep
 from frictionlab.sweep.load import SweepAxis
-from tests.conftest import scenario
+from tests.conftest import invoke, one_error_line, scenario
 
-runner = CliRunner()
 SHORT = ("simulation.duration=2", "metrics.steady_after=0")
 # k × γ at 2 s: γ = 10000 with k = 1 diverges (0.76 s noise-free), k = 1, γ = 0.5 runs 2 s
 GRIDS = ["estimator.k=log:1:300:3", "estimator.gamma=log:0.5:10000:3"]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def one_error_line(result) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    assert "Traceback" not in result.stderr + result.stdout
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, lines
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

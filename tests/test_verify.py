@@ -7,22 +7,14 @@ import math
 import h5py
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import frictionlab
-from frictionlab.cli import app
 from frictionlab.config import load_scenario, scenario_text
 from frictionlab.errors import UserError
 from frictionlab.verify import Tolerance, verify
 from frictionlab.verify.diff import compare_signal, ulps, unequal
 from frictionlab.verify.points import Point, check_points, spread
-from tests.conftest import CONFIGS
-
-runner = CliRunner()
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
+from tests.conftest import CONFIGS, invoke
 
 
 def copy(src, dst):
