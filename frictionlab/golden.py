@@ -25,20 +25,12 @@ from pathlib import Path
 
 from frictionlab.errors import UserError
 from frictionlab.formatting import flatten
+from frictionlab.variants import OPEN_LOOP
 from frictionlab.verify.diff import Tolerance, compare_number
 
 CONFIGS, GOLDEN = Path("configs"), Path("tests/golden")
 # estimators run open loop on each signal spec: every kind, the README's settings
-ESTIMATORS = (
-    "adaptive",
-    "adaptive:gamma=1000,k=100",
-    "finite-difference",
-    "dirty-derivative:tau=0.5",
-    "high-gain:epsilon=0.1",
-    "kalman:process_noise=0.001",
-    "levant:lipschitz=1",
-    "levant:lipschitz=1,order=2",
-)
+ESTIMATORS = OPEN_LOOP
 # docs/ci.md, measured: other CPUs' C library and BLAS, other numba and numpy versions move these
 # results by ≤ 2e-13 relative, and an estimate's lag near 0 s by up to 3e-12 s
 RTOL, ATOL = 1e-9, 1e-9

@@ -22,6 +22,22 @@ import yaml
 from frictionlab.errors import UserError
 from frictionlab.formatting import clip
 
+# The comparison the README shows ("Velocity estimators, side by side"): every kind, with settings
+# that track on the paper's noisy example; the report and the golden results use it too
+SIDE_BY_SIDE = (
+    "true",
+    "adaptive",
+    "adaptive:gamma=1000,k=100",
+    "adaptive:gamma=1000,k=100,leakage=1",
+    "finite-difference",
+    "dirty-derivative:tau=0.5",
+    "high-gain:epsilon=0.1",
+    "kalman:process_noise=0.001",
+    "levant:lipschitz=1",
+    "levant:lipschitz=1,order=2",
+)
+OPEN_LOOP = SIDE_BY_SIDE[1:]  # on a position record the oracle is the ground truth itself
+
 KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
 

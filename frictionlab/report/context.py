@@ -14,23 +14,11 @@ from frictionlab.estimate import Estimation
 from frictionlab.run import Run
 from frictionlab.scenario import Scenario
 from frictionlab.sweep.load import Sweep
+from frictionlab.variants import OPEN_LOOP, SIDE_BY_SIDE
 
 Notify = Callable[[str], None]
 IMAGES = Path("img") / "reproduction"  # the figures, beside the report
-# The estimators the report compares, closed loop (README, "Velocity estimators, side by side")
-CLOSED_LOOP = (
-    "true",
-    "adaptive",
-    "adaptive:gamma=1000,k=100",
-    "adaptive:gamma=1000,k=100,leakage=1",
-    "finite-difference",
-    "dirty-derivative:tau=0.5",
-    "high-gain:epsilon=0.1",
-    "kalman:process_noise=0.001",
-    "levant:lipschitz=1",
-    "levant:lipschitz=1,order=2",
-)
-OPEN_LOOP = CLOSED_LOOP[1:]  # on a position record the oracle is the ground truth itself
+CLOSED_LOOP = SIDE_BY_SIDE  # the estimators the report compares (open loop: OPEN_LOOP)
 SIGNALS = ("sine", "chirp", "sum-of-sines")  # configs/signals/
 PRESETS = ("full-state", "no-compensation", "paper", "paper-noisy", "compare-noisy")
 # The filter gains the claims fall back on when the noisy k × γ map has no point without a
