@@ -1,7 +1,7 @@
 """YAML scenarios in and out: loading with line numbers, `--set` overrides, one-line errors.
 
-Errors read `FILE:LINE: dotted.path: what was expected (got …)`; an error in an override reads
-`--set path=value: …`. Every one is a `UserError`, which the CLI prints and exits 2 on.
+Errors read `FILE:LINE: dotted.path: what was expected (got …)`; an error in an override (bare
+`path=value` or after `--set`) reads `path=value: …`. Every one is a `UserError`, which the CLI prints and exits 2 on.
 """
 
 from __future__ import annotations
@@ -166,7 +166,7 @@ def apply_override(data: dict, assignment: str) -> Loc:
     A new kind for a section chosen by kind (`estimator.kind=kalman`, or `estimator=kalman`)
     starts that section from the new kind's defaults: the old kind's keys would not fit it. The
     same kind keeps the section's keys; overrides after it apply on top."""
-    where = f"--set {clip(assignment)}"
+    where = clip(assignment)  # the override as typed, bare or after --set
     if "=" not in assignment:
         raise UserError(f"{where}: expected dotted.path=value")
     dotted, _, text = assignment.partition("=")
@@ -307,10 +307,10 @@ def validate_model(
         for err in exc.errors():
             loc, message = _describe(err, data, model)
             dotted = clip(".".join(map(str, loc)) or "(top level)")
-            # the --set that set this value, or created this key (a section the file does not have)
+            # the override that set this value, or created this key (a section the file does not have)
             source = next(
                 (
-                    f"--set {clip(text)}"
+                    clip(text)
                     for path, text in overrides.items()
                     if loc[: len(path)] == path
                     or (path[: len(loc)] == loc and loc and loc not in lines)

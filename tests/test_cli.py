@@ -134,21 +134,21 @@ def test_unknown_kind_suggests_the_closest(bad_file):
     [
         (
             "plant.friction.sigma0=-5",
-            "--set plant.friction.sigma0=-5: plant.friction.sigma0: must be > 0 (got -5)",
+            "plant.friction.sigma0=-5: plant.friction.sigma0: must be > 0 (got -5)",
         ),
         (
             "plant.friction.sigma9=3",
-            "--set plant.friction.sigma9=3: plant.friction.sigma9: unknown key",
+            "plant.friction.sigma9=3: plant.friction.sigma9: unknown key",
         ),
-        ("estimator.gamma", "--set estimator.gamma: expected dotted.path=value"),
-        ("noise.std.value=1", "--set noise.std.value=1: noise.std is not a section"),
+        ("estimator.gamma", "estimator.gamma: expected dotted.path=value"),
+        ("noise.std.value=1", "noise.std.value=1: noise.std is not a section"),
         (
             "estimator.kind=kalmann",
-            "--set estimator.kind=kalmann: estimator.kind: unknown estimator 'kalmann'",
+            "estimator.kind=kalmann: estimator.kind: unknown estimator 'kalmann'",
         ),
         (
             "simulation.sample_time=fast",
-            "--set simulation.sample_time=fast: simulation.sample_time: expected a number",
+            "simulation.sample_time=fast: simulation.sample_time: expected a number",
         ),
     ],
 )
@@ -268,7 +268,7 @@ def test_usage_errors_are_one_line_too(tmp_path, args, expected):
 @pytest.mark.parametrize(
     "override, expected",
     [
-        ("plant.mass=.inf", "--set plant.mass=.inf: plant.mass: must be a finite number (got inf)"),
+        ("plant.mass=.inf", "plant.mass=.inf: plant.mass: must be a finite number (got inf)"),
         ("reference.amplitude=.nan", "reference.amplitude: must be a finite number (got nan)"),
         (
             "controller.fuzzy.centers=[.nan, 0]",
@@ -286,10 +286,10 @@ def test_usage_errors_are_one_line_too(tmp_path, args, expected):
         ),
         ("estimator.kind=yes", "estimator.kind: unknown estimator 'yes'"),  # YAML 1.2: not `true`
         ("estimator={kind: high-gain, epsilon: 1.0e-200}", "estimator.epsilon: must be >= 1e-09"),
-        ("foo.bar=1", "--set foo.bar=1: foo: unknown key"),  # the --set, not the file, added it
+        ("foo.bar=1", "foo.bar=1: foo: unknown key"),  # the override, not the file, added it
         (
             "plant.mass=true",
-            "--set plant.mass=true: plant.mass: expected a number (got True)",
+            "plant.mass=true: plant.mass: expected a number (got True)",
         ),  # not 1 kg
     ],
 )
@@ -493,7 +493,7 @@ def test_overrides_as_hydra_writes_them(tmp_path):
     a, b = json.loads(bare.stdout), json.loads(dashed.stdout)
     assert a["samples"] == 2000 and a["metrics"] == b["metrics"]
     line = one_error_line(invoke("validate", PAPER, "estimator.gamma"))
-    assert line == "error: --set estimator.gamma: expected dotted.path=value"
+    assert line == "error: estimator.gamma: expected dotted.path=value"
 
 
 def test_validate_shows_what_the_overrides_changed():

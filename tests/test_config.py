@@ -30,7 +30,7 @@ def test_the_same_kind_keeps_the_section():
 def test_keys_of_another_kind_are_still_errors():
     with pytest.raises(UserError) as err:
         load_scenario(PAPER, ["estimator.kind=kalman", "estimator.gamma=3"])
-    assert str(err.value).startswith("--set estimator.gamma=3: estimator.gamma: unknown key")
+    assert str(err.value).startswith("estimator.gamma=3: estimator.gamma: unknown key")
 
 
 def test_controller_and_reference_kinds_reset_too():

@@ -176,7 +176,7 @@ def test_a_plugin_without_its_update_function_is_one_line(tmp_path):
     )
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.strip().splitlines() == [
-        "error: --set estimator.kind=central-lag: estimator.kind: estimator 'central-lag' cannot "
+        "error: estimator.kind=central-lag: estimator.kind: estimator 'central-lag' cannot "
         "be used (frictionlab_central_lag: no function update(p, s, ym, v, ts, out)); fix the block"
     ]
     assert not (tmp_path / "x.h5").exists()

@@ -47,7 +47,7 @@ def test_overrides_apply_on_top_of_the_stored_scenario(saved, tmp_path):
 def test_errors_in_a_stored_scenario_or_its_overrides_are_one_line(saved, tmp_path):
     result = invoke("validate", saved, "--set", "plant.mass=-1")
     assert result.exit_code == 2
-    assert result.stderr == "error: --set plant.mass=-1: plant.mass: must be > 0 (got -1)\n"
+    assert result.stderr == "error: plant.mass=-1: plant.mass: must be > 0 (got -1)\n"
     damaged = tmp_path / "damaged.h5"
     damaged.write_bytes(saved.read_bytes())
     with h5py.File(damaged, "r+") as f:

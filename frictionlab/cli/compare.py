@@ -10,6 +10,7 @@ import typer
 from frictionlab.cli import options, text
 from frictionlab.cli.app import app, err, user_errors
 from frictionlab.errors import UserError
+from frictionlab.formatting import clip
 
 
 @app.command()
@@ -66,7 +67,7 @@ def compare(
     for assignment in assignments:
         if assignment.split("=", 1)[0].strip().split(".")[0] == "estimator":
             raise UserError(
-                f"--set {assignment}: compare replaces the estimator section; give "
+                f"{clip(assignment)}: compare replaces the estimator section; give "
                 "estimator fields in --estimator KIND:key=value"
             )
     variants = parse_variants(estimator or [])

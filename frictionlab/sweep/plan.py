@@ -117,8 +117,10 @@ def apply(data: dict, axis: Axis, value: Any) -> None:
         else:  # what --set does with the value it parsed, without parsing it for every point
             set_path(data, keys, _copy(value), axis.where(value))
     except UserError as err:
-        assignment = f"{axis.path}={yaml_text(value)}"
-        raise UserError(str(err).replace(f"--set {assignment}", axis.where(value))) from None
+        assignment, message = f"{axis.path}={yaml_text(value)}", str(err)
+        if message.startswith(assignment):  # named by the grid and value, not as an override
+            message = axis.where(value) + message[len(assignment) :]
+        raise UserError(message) from None
 
 
 @functools.cache
