@@ -22,7 +22,11 @@ this one process:
   processes at once, its time alone ÷ the time they take together (1 on cores that scale
   perfectly; a virtual machine's cores often do not). No sweep can beat it.
 
-Prints one JSON object. Usage: python benchmarks/sweep.py [--cores N] [--repeat R]
+With `--map`, also the 10 × 10 map with 5 seeds of the noisy example (500 runs, k = log:1:300:10,
+γ = log:0.5:10000:10; about two minutes more): the same figures for a sweep of a size where the
+fixed costs of a sweep (planning, start-up, the last batches) are a small share.
+
+Prints one JSON object. Usage: python benchmarks/sweep.py [--cores N] [--repeat R] [--map]
 """
 
 from __future__ import annotations
@@ -42,6 +46,17 @@ sys.path.insert(0, str(ROOT))
 
 K = "estimator.k=1,3,10,30,100,300"
 GAMMA = "estimator.gamma=0.5,10,100,1000,3000,10000"
+# (label, overrides, grids, seeds); the 10 × 10 × 5 map with --map
+GRIDS = [
+    ("noise-free", [], [K, GAMMA], 1),
+    ("noise 0.01", ["noise.std=0.01"], [K, GAMMA], 1),
+]
+MAP = (
+    "10 x 10 x 5 seeds, noise 0.01",
+    ["noise.std=0.01"],
+    ["estimator.k=log:1:300:10", "estimator.gamma=log:0.5:10000:10"],
+    5,
+)
 
 
 def serial_seconds(plan) -> tuple[float, float]:
@@ -92,7 +107,7 @@ def children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def timed_sweep(sc, folder: Path, workers: int, dask_pids=(), **kwargs) -> dict:
+def timed_sweep(sc, grids, seeds, folder: Path, workers: int, dask_pids=(), **kwargs) -> dict:
     """One sweep of the grid: its times, and the CPU seconds it took in this process and its
     workers (the pool's are reaped children; a Dask cluster's are read from /proc)."""
     from frictionlab.sweep import run_sweep as sweep
@@ -102,7 +117,8 @@ def timed_sweep(sc, folder: Path, workers: int, dask_pids=(), **kwargs) -> dict:
     start = time.perf_counter()
     result = sweep(
         sc,
-        [K, GAMMA],
+        grids,
+        seeds=seeds,
         out=folder / f"sweep-{time.time_ns()}.h5",
         on_outcome=lambda row, o: arrivals.append(time.perf_counter()),
         workers=workers if kwargs.get("executor", "local") == "local" else None,
@@ -126,7 +142,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cores", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--repeat", type=int, default=3, help="sweeps per executor (median)")
+    parser.add_argument("--map", action="store_true", help="also the 10 x 10 x 5 map, once")
     args = parser.parse_args()
+
+    import pandas  # noqa: F401  (load_sweep's table: imported once, before any timing)
 
     from frictionlab.config import load_scenario
     from frictionlab.sweep.grid import parse_grid
@@ -134,6 +153,7 @@ def main() -> None:
     from frictionlab.sweep.worker import warm
 
     out: dict = {"cores": args.cores, "grid": [K, GAMMA], "repeat": args.repeat, "grids": {}}
+    grids = [*GRIDS, *([MAP] if args.map else [])]
     cluster = None
     try:
         import distributed
@@ -151,9 +171,10 @@ def main() -> None:
     try:
         with tempfile.TemporaryDirectory() as tmp:
             folder = Path(tmp)
-            for label, overrides in (("noise-free", []), ("noise 0.01", ["noise.std=0.01"])):
+            for label, overrides, axes, seeds in grids:
+                repeat = 1 if seeds > 1 else args.repeat  # the map is long: once
                 sc = load_scenario(ROOT / "configs" / "paper.yaml", overrides)
-                plan = build(sc, [parse_grid(K), parse_grid(GAMMA)])
+                plan = build(sc, [parse_grid(a) for a in axes], seeds=seeds)
                 warm(plan.kernels.values())  # compiled before any timing
                 executors: list[tuple[str, dict]] = [("local", {})]
                 if cluster is not None:
@@ -167,21 +188,20 @@ def main() -> None:
                 # load drifts), medians over the repeats
                 serial: list[float] = []
                 samples: dict[str, list[dict]] = {name: [] for name, _ in executors}
-                for _ in range(args.repeat):
+                for _ in range(repeat):
                     for name, kwargs in executors:
                         run_s, serial_cpu = serial_seconds(plan)
                         serial.append(run_s)
-                        measured = timed_sweep(sc, folder, args.cores, **kwargs)
+                        measured = timed_sweep(sc, axes, seeds, folder, args.cores, **kwargs)
                         ideal = args.cores / serial[-1]
                         measured["cpu_efficiency"] = serial_cpu / measured["cpu_seconds"]
                         measured["ratio"] = measured["points_per_s"] / ideal
                         measured["steady_ratio"] = measured["steady_points_per_s"] / ideal
                         samples[name].append(measured)
                 run = statistics.median(serial)
-                ceiling = statistics.median(
-                    machine_ratio(plan, args.cores) for _ in range(args.repeat)
-                )
+                ceiling = statistics.median(machine_ratio(plan, args.cores) for _ in range(repeat))
                 entry: dict = {
+                    "runs": len(plan.rows),
                     "run_seconds": run,
                     "ideal_points_per_s": args.cores / run,
                     "machine_ratio": ceiling,
