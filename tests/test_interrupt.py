@@ -104,19 +104,30 @@ def sigint_after(delay: float, args, cwd):
 @pytest.mark.slow  # starts processes
 def test_real_ctrl_c_at_every_moment_is_one_line_and_130(tmp_path):
     out = tmp_path / "r.h5"
-    args = [CONFIGS / "full-state.yaml", "--set", "simulation.duration=300"]
-    args += ["--set", "simulation.substeps=40", "--set", "output.every=1", "--out", out, "--force"]
-    # compile the kernel first (its cache is the session's), and time the run: it must outlast
-    # the latest Ctrl-C below
-    start = time.perf_counter()
-    first = subprocess.run(
-        [sys.executable, "-m", "frictionlab", "run", *map(str, args), "--quiet"],
-        capture_output=True,
-        text=True,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-    )
-    took = time.perf_counter() - start
-    assert first.returncode == 0, first.stderr
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+    def run(args: list) -> float:
+        start = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, "-m", "frictionlab", "run", *map(str, args), "--quiet"],
+            capture_output=True,
+            text=True,
+            env=env,
+        )
+        assert done.returncode == 0, done.stderr
+        return time.perf_counter() - start
+
+    # compile the kernel first (its cache is the session's); then the run must outlast the latest
+    # Ctrl-C below (2 s) on any machine: more integrator substeps until it does (more work a
+    # sample, the same kernel and the same file)
+    run([CONFIGS / "full-state.yaml", "--set", "simulation.duration=1", "--out", out, "--force"])
+    for substeps in (40, 80, 160, 320, 640):
+        args = [CONFIGS / "full-state.yaml", "--set", "simulation.duration=300"]
+        args += ["--set", f"simulation.substeps={substeps}", "--set", "output.every=1"]
+        args += ["--out", out, "--force"]
+        took = run(args)
+        if took > 3.0:
+            break
     assert took > 3.0, f"the run takes {took:.1f} s: too short to interrupt at 2 s"
     previous = out.read_bytes()
     # In Python's own start-up (the interpreter and `site`, the first ~0.05 s, slower on a busy
