@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import shlex
 from pathlib import Path
 from typing import Annotated
@@ -128,42 +129,41 @@ def sweep(
     )
     chatty = not (as_json or quiet)
     bars: list[Bar] = []
+    with contextlib.ExitStack() as shown:  # the bar, from the plan's size to the end
 
-    def on_start(plan, done: int) -> None:
-        if chatty and done:
-            err(f"resuming {path}: {done} of {len(plan.rows)} runs done")
-        bar = Bar(len(plan.rows), done=done, enabled=wanted(quiet, as_json), description="sweep")
-        bars.append(bar.__enter__())
+        def on_start(plan, done: int) -> None:
+            if chatty and done:
+                err(f"resuming {path}: {done} of {len(plan.rows)} runs done")
+            bar = Bar(
+                len(plan.rows), done=done, enabled=wanted(quiet, as_json), description="sweep"
+            )
+            bars.append(shown.enter_context(bar))
 
-    def on_outcome(row, outcome: dict) -> None:
-        bars[0].advance(diverged=outcome["status"] == "diverged")
+        def on_outcome(row, outcome: dict) -> None:
+            bars[0].advance(diverged=outcome["status"] == "diverged")
 
-    try:
-        result = run_sweep(
-            sc,
-            grid or [],
-            zip_=zip_,
-            seeds=seeds,
-            out=path,
-            keep=keep_signals,
-            workers=workers,
-            executor=executor,
-            scheduler=scheduler,
-            force=force,
-            notify=None if quiet else err,
-            on_start=on_start,
-            on_outcome=on_outcome,
-            command=command,
-        )
-    except SweepInterrupted as stop:
-        for bar in bars:
-            bar.__exit__(None, None, None)
-        err(f"interrupted: {stop.done} of {stop.planned} runs done, saved in {stop.path}")
-        err(f"resume with: {command}")
-        raise typer.Exit(130) from None
-    finally:
-        for bar in bars:
-            bar.__exit__(None, None, None)
+        try:
+            result = run_sweep(
+                sc,
+                grid or [],
+                zip_=zip_,
+                seeds=seeds,
+                out=path,
+                keep=keep_signals,
+                workers=workers,
+                executor=executor,
+                scheduler=scheduler,
+                force=force,
+                notify=None if quiet else err,
+                on_start=on_start,
+                on_outcome=on_outcome,
+                command=command,
+            )
+        except SweepInterrupted as stop:
+            shown.close()  # the bar off the terminal before the lines
+            err(f"interrupted: {stop.done} of {stop.planned} runs done, saved in {stop.path}")
+            err(f"resume with: {command}")
+            raise typer.Exit(130) from None
     print_sweep(result, as_json, quiet)
     if chatty:
         typer.echo(f"saved {result.path} ({result.rows_done} runs)")
