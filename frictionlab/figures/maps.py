@@ -145,7 +145,7 @@ def draw_lines(ax, c: Cells, log_y: bool) -> None:
     for i, row in enumerate(c.rows):
         m, s = c.mean[i, xo], c.std[i, xo]
         runs, div, at = c.runs[i, xo], c.diverged[i, xo], c.diverged_at[i, xo]
-        label = "" if c.series is None else f"{short(c.series.path)} = {_text(row)}"
+        label = "" if c.series is None else f"{short(c.series.path)} = {number(row)}"
         ax.errorbar(
             xc,
             m,
@@ -219,10 +219,6 @@ def seconds(t: float) -> str:
 def tick(v: float) -> str:
     """A grid value as a tick label: whole numbers in full (10000, not 1e+04)."""
     return str(int(v)) if float(v).is_integer() and abs(v) < 1e9 else number(v)
-
-
-def _text(value) -> str:
-    return number(value) if isinstance(value, (int, float)) else str(value)
 
 
 def _centre(edges: np.ndarray, log: bool) -> float:

@@ -215,6 +215,8 @@ def _index(values: Sequence, value) -> int:
 
 
 def _text(value) -> str:
+    """style.number (a number as people write it; anything else as text), imported here only:
+    this module draws nothing and needs no matplotlib."""
     from frictionlab.figures.style import number
 
-    return number(value) if isinstance(value, (int, float)) else str(value)
+    return number(value)
