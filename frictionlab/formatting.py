@@ -37,6 +37,15 @@ def number(x: float, spec: str = ".4g", unit: str = "") -> str:
     return f"{x:{spec}}{unit}"
 
 
+def mean_std(mean: float, std: float, digits: int = 4) -> str:
+    """`mean ± std`, `mean` alone for one value, MISSING for none."""
+    if number(mean) == MISSING:
+        return MISSING
+    if number(std) == MISSING:
+        return f"{mean:.{digits}g}"
+    return f"{mean:.{digits}g} ± {std:.2g}"
+
+
 CLIP = 80  # characters of an input an error message echoes
 MAX_LISTED = 8  # problems an error lists before "… and N more"
 

@@ -6,7 +6,7 @@ import json
 
 import typer
 
-from frictionlab.formatting import MISSING, jsonable, number
+from frictionlab.formatting import jsonable, mean_std, number
 
 
 def echo_json(data) -> None:
@@ -40,15 +40,6 @@ def metrics(run) -> str:
         lines.append(f"  {key:<20} {number(value, '>12.6g'):>12} {UNITS.get(key, '')}")
     lines += [f"note: {note}" for note in run.notes]
     return "\n".join(lines)
-
-
-def mean_std(mean: float, std: float, digits: int = 4) -> str:
-    """`mean ± std`, `mean` alone for one value, MISSING for none."""
-    if number(mean) == MISSING:
-        return MISSING
-    if number(std) == MISSING:
-        return f"{mean:.{digits}g}"
-    return f"{mean:.{digits}g} ± {std:.2g}"
 
 
 def comparison(result) -> str:

@@ -8,6 +8,7 @@ import shlex
 
 from frictionlab.compare import COLUMNS, Comparison, compare
 from frictionlab.figures import estimation_figure
+from frictionlab.formatting import mean_std
 from frictionlab.metrics import UNITS
 from frictionlab.report.context import SIGNALS, Context
 from frictionlab.report.criteria import gains
@@ -15,12 +16,6 @@ from frictionlab.report.markdown import code, num, table
 
 CLOSED_PRESET = "compare-noisy"  # the paper's noisy example set up for compare
 FIGURE_SIGNAL = "chirp"  # the open-loop record drawn
-
-
-def mean_std(mean: float, std: float) -> str:
-    if not math.isfinite(mean):
-        return "—"
-    return f"{mean:.4g}" if not math.isfinite(std) else f"{mean:.4g} ± {std:.2g}"
 
 
 def best_variant(ctx: Context) -> str:
