@@ -83,7 +83,7 @@ def _text(value: Any) -> str:
     return text.removesuffix("...").strip()
 
 
-def _split(text: str) -> list[str]:
+def split_list(text: str) -> list[str]:
     """Split on commas outside brackets."""
     parts, depth, start = [], 0, 0
     for i, ch in enumerate(text):
@@ -106,7 +106,7 @@ def parse_variant(spec: str) -> Variant:
         raise UserError(f"{where}: expected KIND[:key=value,…], e.g. adaptive:gamma=1000,k=50")
     params: dict[str, Any] = {}
     if rest.strip():
-        for item in _split(rest):
+        for item in split_list(rest):
             key, eq, text = item.partition("=")
             key = key.strip()
             if not eq:

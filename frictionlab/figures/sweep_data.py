@@ -85,14 +85,14 @@ def _axis(sweep: Sweep, path: str, option: str) -> SweepAxis:
 
 def _where(sweep: Sweep, conditions: Sequence[str]) -> dict:
     """--where PATH=VALUE … → {path: the axis value it names} (view's rules: one line if wrong)."""
-    from frictionlab.sweep.view import _matches
+    from frictionlab.sweep.view import matching_rows
 
     fixed = {}
     for condition in conditions:
         path = condition.partition("=")[0].strip()
         if path == "seed":
             raise UserError(f"--where {condition}: a map shows every seed (mean ± std)")
-        rows = _matches(sweep, condition)
+        rows = matching_rows(sweep, condition)
         if not rows:
             raise UserError(f"--where {condition}: no finished run of the sweep has that value")
         fixed[path] = sweep.table.loc[min(rows), path]

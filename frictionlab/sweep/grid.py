@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from frictionlab.errors import UserError
-from frictionlab.variants import Variant, _split, parse_variant
+from frictionlab.variants import Variant, parse_variant, split_list
 
 PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 MAX_POINTS = 1_000_000  # beyond this a typo (lin:1:10:10000 twice) is more likely than intent
@@ -135,7 +135,7 @@ def _range(kind: str, rest: str, where: str) -> tuple[float, ...]:
 
 def _variants(text: str, where: str) -> tuple[Variant, ...]:
     specs: list[str] = []
-    for item in _split(text):
+    for item in split_list(text):
         if specs and "=" in item and ":" not in item.split("=", 1)[0]:
             specs[-1] += "," + item  # a further key=value of the variant before
         else:
@@ -155,7 +155,7 @@ def _items(text: str, where: str) -> tuple[Any, ...]:
     from frictionlab.config import load_yaml
 
     values = []
-    for item in _split(text):
+    for item in split_list(text):
         if not item.strip():
             raise UserError(f"{where}: an empty value (two commas, or one at an end)")
         try:

@@ -17,7 +17,10 @@ from frictionlab.sweep.grid import ESTIMATOR
 from frictionlab.sweep.load import Sweep
 
 
-def _matches(sweep: Sweep, condition: str) -> set[int]:
+def matching_rows(sweep: Sweep, condition: str) -> set[int]:
+    """The rows (table index) of `sweep` whose axis value is that of `condition` (`--where
+    PATH=VALUE`: an axis or `seed`; numbers compared as numbers, estimators by their label). A
+    condition that names no axis, or a value the axis does not have, is one UserError."""
     from frictionlab.config import load_yaml
 
     path, eq, text = condition.partition("=")
@@ -68,7 +71,7 @@ def select(
     limit = MAX_RUNS if limit is None else limit
     rows = set(sweep.table.index)
     for condition in where:
-        rows &= _matches(sweep, condition)
+        rows &= matching_rows(sweep, condition)
     chosen = sorted(rows)
     if not chosen:
         raise UserError("no finished run of the sweep matches " + " and ".join(where))
