@@ -6,8 +6,7 @@ import math
 import numpy as np
 import pytest
 import yaml
-from conftest import CONFIGS
-from typer.testing import CliRunner
+from conftest import CONFIGS, invoke
 
 from frictionlab.compare import compare
 from frictionlab.config import load_scenario
@@ -28,12 +27,6 @@ def direct(preset: str, estimator: dict, **sections) -> Scenario:
     for section, values in sections.items():
         data[section] = {**data[section], **values}
     return Scenario.model_validate(data)
-
-
-def cli():
-    from frictionlab.cli import app
-
-    return app
 
 
 @pytest.mark.slow  # starts processes
@@ -183,18 +176,15 @@ def test_existing_files_are_not_overwritten_without_force(tmp_path):
     ],
 )
 def test_bad_estimator_spec_is_one_line_and_exit_2(tmp_path, spec, message):
-    result = CliRunner().invoke(
-        cli(),
-        [
-            "compare",
-            str(CONFIGS / "paper.yaml"),
-            "--estimator",
-            "true",
-            "--estimator",
-            spec,
-            "--out",
-            str(tmp_path),
-        ],
+    result = invoke(
+        "compare",
+        str(CONFIGS / "paper.yaml"),
+        "--estimator",
+        "true",
+        "--estimator",
+        spec,
+        "--out",
+        str(tmp_path),
     )
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
@@ -204,40 +194,34 @@ def test_bad_estimator_spec_is_one_line_and_exit_2(tmp_path, spec, message):
 
 
 def test_set_of_the_estimator_section_is_refused(tmp_path):
-    result = CliRunner().invoke(
-        cli(),
-        [
-            "compare",
-            str(CONFIGS / "paper.yaml"),
-            "-e",
-            "true",
-            "--set",
-            "estimator.gamma=3",
-            "--out",
-            str(tmp_path),
-        ],
+    result = invoke(
+        "compare",
+        str(CONFIGS / "paper.yaml"),
+        "-e",
+        "true",
+        "--set",
+        "estimator.gamma=3",
+        "--out",
+        str(tmp_path),
     )
     assert result.exit_code == 2 and "--estimator KIND:key=value" in result.stderr
 
 
 def test_cli_json_is_the_table_only(tmp_path):
-    result = CliRunner().invoke(
-        cli(),
-        [
-            "compare",
-            str(CONFIGS / "paper.yaml"),
-            "-e",
-            "true",
-            "-e",
-            "finite-difference",
-            "--set",
-            "simulation.duration=2",
-            "--out",
-            str(tmp_path),
-            "--json",
-            "--workers",
-            "2",
-        ],
+    result = invoke(
+        "compare",
+        str(CONFIGS / "paper.yaml"),
+        "-e",
+        "true",
+        "-e",
+        "finite-difference",
+        "--set",
+        "simulation.duration=2",
+        "--out",
+        str(tmp_path),
+        "--json",
+        "--workers",
+        "2",
     )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
@@ -247,22 +231,19 @@ def test_cli_json_is_the_table_only(tmp_path):
 
 
 def test_cli_table(tmp_path):
-    result = CliRunner().invoke(
-        cli(),
-        [
-            "compare",
-            str(CONFIGS / "paper-noisy.yaml"),
-            "-e",
-            "adaptive",
-            "--set",
-            "simulation.duration=5",
-            "--seeds",
-            "2",
-            "--out",
-            str(tmp_path),
-            "--workers",
-            "1",
-        ],
+    result = invoke(
+        "compare",
+        str(CONFIGS / "paper-noisy.yaml"),
+        "-e",
+        "adaptive",
+        "--set",
+        "simulation.duration=5",
+        "--seeds",
+        "2",
+        "--out",
+        str(tmp_path),
+        "--workers",
+        "1",
     )
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()

@@ -6,8 +6,7 @@ import math
 import h5py
 import numpy as np
 import pytest
-from conftest import CONFIGS
-from typer.testing import CliRunner
+from conftest import CONFIGS, invoke
 
 from frictionlab.errors import UserError
 from frictionlab.estimate import best_lag, estimate
@@ -22,12 +21,6 @@ frequency: 0.5
 sample_time: 0.001
 duration: 10.0
 """
-
-
-def cli():
-    from frictionlab.cli import app
-
-    return app
 
 
 def write(tmp_path, name, text):
@@ -202,8 +195,8 @@ def test_irregular_csv_is_reported_by_line_and_refused(tmp_path):
     t = np.delete(np.arange(1000) * 0.001, range(100, 105))  # 5 samples lost after row 99
     t[500] += 0.0004  # and one late stamp
     path = _csv(tmp_path / "gap.csv", t, np.sin(t))
-    result = CliRunner().invoke(
-        cli(), ["estimate", str(path), "-e", "finite-difference", "--out", str(tmp_path / "e.h5")]
+    result = invoke(
+        "estimate", str(path), "-e", "finite-difference", "--out", str(tmp_path / "e.h5")
     )
     assert result.exit_code == 2
     lines = result.stderr.splitlines()
@@ -247,7 +240,7 @@ def test_cli_writes_the_documented_layout(tmp_path):
         str(out),
         "--json",
     ]
-    result = CliRunner().invoke(cli(), args)
+    result = invoke(*args)
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert [row["estimator"] for row in data["table"]] == [
@@ -262,22 +255,19 @@ def test_cli_writes_the_documented_layout(tmp_path):
         assert ds.attrs["units"] == "m/s" and ds.attrs["variant"] == "adaptive:gamma=1000,k=50"
         assert ds.attrs["rms_error"] == data["table"][1]["metrics"]["rms_error"]
         assert set(f["internals/adaptive-gamma1000-k50"]) == {"theta", "epsilon", "filter_error"}
-    again = CliRunner().invoke(cli(), args)
+    again = invoke(*args)
     assert again.exit_code == 2 and "exists; pass --force" in again.stderr
-    assert CliRunner().invoke(cli(), args + ["--force"]).exit_code == 0
+    assert invoke(*args + ["--force"]).exit_code == 0
 
 
 def test_cli_bad_estimator_is_one_line(tmp_path):
-    result = CliRunner().invoke(
-        cli(),
-        [
-            "estimate",
-            str(CONFIGS / "signals" / "chirp.yaml"),
-            "-e",
-            "adaptive:k=0",
-            "--out",
-            str(tmp_path / "x.h5"),
-        ],
+    result = invoke(
+        "estimate",
+        str(CONFIGS / "signals" / "chirp.yaml"),
+        "-e",
+        "adaptive:k=0",
+        "--out",
+        str(tmp_path / "x.h5"),
     )
     assert result.exit_code == 2
     assert result.stderr.strip() == (

@@ -9,8 +9,7 @@ import math
 import h5py
 import numpy as np
 import pytest
-from conftest import CONFIGS
-from typer.testing import CliRunner
+from conftest import CONFIGS, invoke
 
 from frictionlab.config import load_scenario
 from frictionlab.errors import UserError
@@ -22,12 +21,6 @@ from frictionlab.variants import parse_variant
 
 SHORT = ["simulation.duration=10", "metrics.steady_after=5"]
 METRICS = ("rms_error", "rms_error_steady", "rms_velocity_error", "control_variation")
-
-
-def cli(*args):
-    from frictionlab.cli import app
-
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
 def test_value_lists_and_ranges():
@@ -295,7 +288,7 @@ def test_a_file_that_is_not_a_sweep_is_one_line(tmp_path):
     sc = load_scenario(CONFIGS / "paper.yaml", ["simulation.duration=1"])
     save_run(simulate(sc), tmp_path / "run.h5")
     (tmp_path / "junk.h5").write_text("not hdf5")
-    result = cli("sweep", CONFIGS / "paper.yaml", "-g", "estimator.k=1,2", "--out",
+    result = invoke("sweep", CONFIGS / "paper.yaml", "-g", "estimator.k=1,2", "--out",
                  tmp_path / "run.h5")  # fmt: skip
     assert result.exit_code == 2
     assert result.stderr.strip() == (
@@ -341,32 +334,32 @@ def test_cli_table_json_and_show(tmp_path):
     path = tmp_path / "s.h5"
     args = ["sweep", CONFIGS / "paper.yaml", "simulation.duration=2", "-g",
             "estimator.k=1,100", "--grid", "estimator.gamma=log:10:1000:3", "--out", path]  # fmt: skip
-    result = cli(*args, "--workers", 1)
+    result = invoke(*args, "--workers", 1)
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
     assert lines[0] == "paper: sweep of estimator.k (2) × estimator.gamma (3), 6 of 6 runs done"
     assert lines[1].split()[:4] == ["estimator.k", "estimator.gamma", "status", "diverged_at"]
     assert len(lines) == 2 + 1 + 6 + 1 and lines[-1] == f"saved {path} (6 runs)"
-    data = json.loads(cli(*args, "--json", "--workers", 1).stdout)  # resumed: nothing to run
+    data = json.loads(invoke(*args, "--json", "--workers", 1).stdout)  # resumed: nothing to run
     assert data["rows_done"] == 6 and len(data["table"]) == 6 and len(data["aggregates"]) == 6
     first = data["table"][0]
     assert (first["estimator.k"], first["estimator.gamma"], first["seed"]) == (1, 10, None)
     assert set(first) >= {"status", "diverged_at", "rms_error", "wall_time", "results"}
-    shown = cli("show", path)
+    shown = invoke("show", path)
     assert shown.exit_code == 0 and "6 of 6 runs done" in shown.stdout
     assert "command: frictionlab sweep" in shown.stdout
-    assert json.loads(cli("show", path, "--json").stdout)["table"] == data["table"]
+    assert json.loads(invoke("show", path, "--json").stdout)["table"] == data["table"]
 
 
 def test_cli_bad_grid_is_one_line_and_exit_2(tmp_path):
-    result = cli("sweep", CONFIGS / "paper.yaml", "-g", "estimator.gamma=0,1", "--out",
+    result = invoke("sweep", CONFIGS / "paper.yaml", "-g", "estimator.gamma=0,1", "--out",
                  tmp_path / "s.h5")  # fmt: skip
     assert result.exit_code == 2
     assert result.stderr.strip().splitlines() == [
         "error: --grid estimator.gamma=0,1 (value 0): estimator.gamma: must be > 0 (got 0)"
     ]
     assert not (tmp_path / "s.h5").exists()
-    result = cli("sweep", CONFIGS / "paper.yaml", "--out", tmp_path / "s.h5")
+    result = invoke("sweep", CONFIGS / "paper.yaml", "--out", tmp_path / "s.h5")
     assert result.exit_code == 2 and "give at least one --grid" in result.stderr
 
 
@@ -383,7 +376,7 @@ def test_cli_ctrl_c_says_how_far_and_how_to_resume(tmp_path, monkeypatch):
 
     monkeypatch.setattr(executors, "run_batch", interrupted)
     path = tmp_path / "s.h5"
-    result = cli("sweep", CONFIGS / "paper.yaml", "simulation.duration=1", "-g",
+    result = invoke("sweep", CONFIGS / "paper.yaml", "simulation.duration=1", "-g",
                  "estimator.k=1,10,100", "--workers", 1, "--out", path, "--force")  # fmt: skip
     assert result.exit_code == 130
     lines = result.stderr.strip().splitlines()
@@ -402,7 +395,7 @@ def test_a_full_disk_is_one_line(tmp_path, monkeypatch):
 
     monkeypatch.setattr(SweepFile, "_write", full)
     path = tmp_path / "s.h5"
-    result = cli("sweep", CONFIGS / "paper.yaml", "simulation.duration=1", "-g",
+    result = invoke("sweep", CONFIGS / "paper.yaml", "simulation.duration=1", "-g",
                  "estimator.k=1,10", "--workers", 1, "--out", path, "--quiet")  # fmt: skip
     assert result.exit_code == 2
     assert result.stderr.strip().splitlines() == [
@@ -477,7 +470,7 @@ def test_view_of_a_sweep_writes_the_selected_runs_to_one_recording(tmp_path):
     path = tmp_path / "s.h5"
     sweep(sc, ["estimator.k=1,10", "estimator.gamma=100,1000"], out=path, workers=1)
     rrd = tmp_path / "s.rrd"
-    result = cli("view", path, "--where", "estimator.gamma=1000", "--rrd", rrd)
+    result = invoke("view", path, "--where", "estimator.gamma=1000", "--rrd", rrd)
     assert result.exit_code == 0, result.output
     assert "simulated 2 run(s) again from the sweep file" in result.stderr
     entities, static = read_rrd(rrd)
@@ -489,7 +482,7 @@ def test_view_of_a_sweep_writes_the_selected_runs_to_one_recording(tmp_path):
     assert (again.table.loc[3, "estimator.k"], again.table.loc[3, "estimator.gamma"]) == (10, 1000)
     expected = simulate(again.point_scenario(3))  # what `run` of that point records
     check_matches(entities, static, expected, "paper-k-10-gamma-1000", "paper k=10, gamma=1000")
-    bad = cli("view", path, "--where", "estimator.gamma=7", "--rrd", tmp_path / "t.rrd")
+    bad = invoke("view", path, "--where", "estimator.gamma=7", "--rrd", tmp_path / "t.rrd")
     assert bad.exit_code == 2 and "not a value of estimator.gamma" in bad.stderr
 
 

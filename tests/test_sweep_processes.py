@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import CONFIGS, ROOT
+from conftest import CONFIGS, ROOT, invoke
 
 from frictionlab.config import load_scenario
 from frictionlab.errors import UserError
@@ -70,16 +70,11 @@ def free_port() -> int:
 
 
 def test_a_scheduler_that_does_not_answer_is_one_line_within_seconds(tmp_path):
-    from typer.testing import CliRunner
-
-    from frictionlab.cli import app
-
     address = f"tcp://127.0.0.1:{free_port()}"
     start = time.perf_counter()
-    result = CliRunner().invoke(
-        app,
-        ["sweep", str(CONFIGS / "paper.yaml"), "-g", "estimator.k=1,2", "--executor", "dask",
-         "--scheduler", address, "--out", str(tmp_path / "s.h5")],
+    result = invoke(
+        "sweep", CONFIGS / "paper.yaml", "-g", "estimator.k=1,2", "--executor", "dask",
+        "--scheduler", address, "--out", tmp_path / "s.h5",
     )  # fmt: skip
     assert time.perf_counter() - start < 15
     assert result.exit_code == 2

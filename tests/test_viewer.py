@@ -13,19 +13,9 @@ import time
 
 import numpy as np
 import pytest
-from conftest import CONFIGS
+from conftest import CONFIGS, invoke
 
 SHORT = ["--set", "simulation.duration=10", "--set", "output.every=10"]
-
-
-@pytest.fixture
-def cli():
-    from typer.testing import CliRunner
-
-    from frictionlab.cli import app
-
-    runner = CliRunner()
-    return lambda *args: runner.invoke(app, [str(a) for a in args])
 
 
 def read_rrd(path):
@@ -141,11 +131,11 @@ def check_matches(entities, static, run, slug, label, series=None):
     assert run.scenario_text.splitlines()[0] in text
 
 
-def test_run_rrd_matches_results_file(cli, tmp_path):
+def test_run_rrd_matches_results_file(tmp_path):
     from frictionlab import load_run
 
     out, rrd = tmp_path / "paper.h5", tmp_path / "paper.rrd"
-    result = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd, "--json")
+    result = invoke("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd, "--json")
     assert result.exit_code == 0, result.output
     assert json.loads(result.stdout)["output"] == str(out)
     run = load_run(out)
@@ -171,17 +161,17 @@ def test_run_rrd_matches_results_file(cli, tmp_path):
     assert series[("/runs/paper-adaptive", "friction_estimate")] == [["paper adaptive F_hat"]]
     assert series[("/runs/paper-adaptive", "estimator/theta")] == [["paper adaptive theta_T"]]
     assert not list(tmp_path.glob(".*.part"))
-    again = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "b.h5", "--rrd", rrd)
+    again = invoke("run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "b.h5", "--rrd", rrd)
     assert again.exit_code == 2 and "exists; pass --force" in again.stderr
 
 
-def test_view_overlays_runs_in_one_recording(cli, tmp_path):
+def test_view_overlays_runs_in_one_recording(tmp_path):
     from frictionlab import load_run
 
     a, b, rrd = tmp_path / "a.h5", tmp_path / "b.h5", tmp_path / "ab.rrd"
-    assert cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", a, "--quiet").exit_code == 0
-    assert cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", b, "--quiet").exit_code == 0
-    result = cli("view", a, b, a, "--rrd", rrd)
+    assert invoke("run", CONFIGS / "paper.yaml", *SHORT, "--out", a, "--quiet").exit_code == 0
+    assert invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", b, "--quiet").exit_code == 0
+    result = invoke("view", a, b, a, "--rrd", rrd)
     assert result.exit_code == 0, result.output
     entities, static = read_rrd(rrd)
     views, series = read_blueprint(rrd)
@@ -213,17 +203,18 @@ def test_labels_are_unique():
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display check is Linux's")
 @pytest.mark.parametrize("command", ["run", "view"])
-def test_no_display_is_one_line_and_exit_2(cli, tmp_path, monkeypatch, command):
+def test_no_display_is_one_line_and_exit_2(tmp_path, monkeypatch, command):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     out = tmp_path / "r.h5"
     if command == "view":
         assert (
-            cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+            invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code
+            == 0
         )
-        result = cli("view", out)
+        result = invoke("view", out)
     else:
-        result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
+        result = invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "no display" in lines[0] and "--rrd" in lines[0], result.stderr
@@ -237,10 +228,10 @@ def free_port():
         return s.getsockname()[1]
 
 
-def test_connect_to_no_viewer_fails_before_simulating(cli, tmp_path):
+def test_connect_to_no_viewer_fails_before_simulating(tmp_path):
     out = tmp_path / "r.h5"
     start = time.perf_counter()
-    result = cli(
+    result = invoke(
         "run",
         CONFIGS / "full-state.yaml",
         *SHORT,
@@ -285,16 +276,16 @@ def grpc_server():
     proc.wait()
 
 
-def test_streams_live_to_a_running_viewer(cli, tmp_path, grpc_server):
+def test_streams_live_to_a_running_viewer(tmp_path, grpc_server):
     url, _ = grpc_server
     out = tmp_path / "r.h5"
-    result = cli("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rerun-connect", url)
+    result = invoke("run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rerun-connect", url)
     assert result.exit_code == 0, result.output
     assert "rerun:" not in result.stderr
     assert out.exists()
 
 
-def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypatch):
+def test_viewer_gone_mid_run_keeps_results(tmp_path, grpc_server, monkeypatch):
     from frictionlab import load_run, viewer
     from frictionlab.viewer import runs, stream
 
@@ -311,7 +302,7 @@ def test_viewer_gone_mid_run_keeps_results(cli, tmp_path, grpc_server, monkeypat
 
     monkeypatch.setattr(viewer.Live, "block", then_kill)
     out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
-    result = cli(
+    result = invoke(
         "run", CONFIGS / "paper.yaml", *SHORT, "--out", out, "--rrd", rrd, "--rerun-connect", url
     )
     assert result.exit_code == 0, result.output
@@ -339,12 +330,12 @@ def test_run_without_rerun_options_does_not_import_rerun(tmp_path):
     assert done.stdout.strip() == "[]"
 
 
-def test_compare_writes_its_runs_to_one_recording(cli, tmp_path):
+def test_compare_writes_its_runs_to_one_recording(tmp_path):
     from frictionlab import load_run
     from frictionlab.viewer import unique
 
     rrd = tmp_path / "cmp.rrd"
-    result = cli(
+    result = invoke(
         "compare",
         CONFIGS / "paper.yaml",
         "-e",
@@ -371,11 +362,11 @@ def test_compare_writes_its_runs_to_one_recording(cli, tmp_path):
         check_matches(entities, static, load_run(r["output"]), slug, label, series)
 
 
-def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
+def test_estimate_writes_record_and_estimates_to_one_recording(tmp_path):
     import h5py
 
     out, rrd = tmp_path / "est.h5", tmp_path / "est.rrd"
-    result = cli(
+    result = invoke(
         "estimate",
         CONFIGS / "signals" / "chirp.yaml",
         "-e",
@@ -422,7 +413,7 @@ def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
 
     # `view` of the estimate file writes the same recording
     again = tmp_path / "again.rrd"
-    result = cli("view", out, "--rrd", again)
+    result = invoke("view", out, "--rrd", again)
     assert result.exit_code == 0, result.output
     entities_again, static_again = read_rrd(again)
     assert set(entities_again) == set(entities)
@@ -432,7 +423,7 @@ def test_estimate_writes_record_and_estimates_to_one_recording(cli, tmp_path):
             np.testing.assert_array_equal(entities_again[path][name][1], values)
     assert read_blueprint(again)[1] == series
     assert static_again["/estimate/summary"]["TextDocument:text"] == [text]
-    mixed = cli("view", out, out, "--rrd", tmp_path / "mixed.rrd")
+    mixed = invoke("view", out, out, "--rrd", tmp_path / "mixed.rrd")
     assert mixed.exit_code == 2 and "viewed alone" in mixed.stderr
 
 
@@ -461,9 +452,9 @@ def test_load_estimation_reads_back_what_estimate_saved(tmp_path):
             assert a.meta[name] == b.meta[name]
 
 
-def test_rrd_that_is_a_folder_is_one_line_before_running(cli, tmp_path):
+def test_rrd_that_is_a_folder_is_one_line_before_running(tmp_path):
     out = tmp_path / "r.h5"
-    result = cli(
+    result = invoke(
         "run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", tmp_path, "--force"
     )
     assert result.exit_code == 2
@@ -507,7 +498,7 @@ def test_signals_land_where_the_blueprint_looks(tmp_path):
             np.testing.assert_array_equal(got, values.reshape(n, -1))
 
 
-def test_ctrl_c_while_logging_leaves_no_recording(cli, tmp_path, monkeypatch):
+def test_ctrl_c_while_logging_leaves_no_recording(tmp_path, monkeypatch):
     from frictionlab.viewer import runs
 
     def interrupted(*args):
@@ -517,17 +508,18 @@ def test_ctrl_c_while_logging_leaves_no_recording(cli, tmp_path, monkeypatch):
     dead.write_bytes(b"half")
     monkeypatch.setattr(runs, "log_block", interrupted)  # what `run` logs each block with
     out, rrd = tmp_path / "r.h5", tmp_path / "r.rrd"
-    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", rrd)
+    result = invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", rrd)
     assert result.exit_code == 130 and "interrupted" in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == []  # nor the stale one
 
 
 @pytest.mark.parametrize("command", ["run", "view", "estimate", "compare"])
-def test_rrd_is_named_rrd_and_never_a_file_the_command_reads_or_writes(cli, tmp_path, command):
+def test_rrd_is_named_rrd_and_never_a_file_the_command_reads_or_writes(tmp_path, command):
     out = tmp_path / "r.h5"
     if command == "view":
         assert (
-            cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code == 0
+            invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--quiet").exit_code
+            == 0
         )
         args = ["view", out, "--rrd", out, "--force"]
     elif command == "estimate":
@@ -557,30 +549,30 @@ def test_rrd_is_named_rrd_and_never_a_file_the_command_reads_or_writes(cli, tmp_
     else:
         args = ["run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rrd", out]
     before = sorted(tmp_path.rglob("*"))
-    result = cli(*args)
+    result = invoke(*args)
     assert result.exit_code == 2, result.output
     assert len(result.stderr.strip().splitlines()) == 1 and "*.rrd" in result.stderr
     assert sorted(tmp_path.rglob("*")) == before  # nothing run, nothing touched
     same = tmp_path / "same.rrd"
     if command == "run":
-        again = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", same, "--rrd", same)
+        again = invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", same, "--rrd", same)
         assert again.exit_code == 2 and "also a file this command" in again.stderr
         assert not same.exists()
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display check is Linux's")
-def test_a_display_variable_without_a_server_is_no_display(cli, tmp_path, monkeypatch):
+def test_a_display_variable_without_a_server_is_no_display(tmp_path, monkeypatch):
     monkeypatch.setenv("DISPLAY", ":9876")  # no /tmp/.X11-unix/X9876
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     out = tmp_path / "r.h5"
-    result = cli("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
+    result = invoke("run", CONFIGS / "full-state.yaml", *SHORT, "--out", out, "--rerun")
     assert result.exit_code == 2
     (line,) = result.stderr.strip().splitlines()
     assert "no display server at :9876" in line and "--rrd" in line
     assert not out.exists()
 
 
-def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_path):
+def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(tmp_path):
     """rerun's times are int64 ns (|t| < 9.2e9 s): a record stamped 1e10 s and on is logged from 0."""
     t = 1e10 + np.arange(500) * 0.01
     path = tmp_path / "unix.csv"
@@ -588,7 +580,7 @@ def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_pat
         "time,position\n" + "".join(f"{x:.2f},{0.1 * math.sin(x - 1e10):.6f}\n" for x in t)
     )
     rrd = tmp_path / "u.rrd"
-    result = cli("estimate", path, "-e", "kalman", "--out", tmp_path / "u.h5", "--rrd", rrd)
+    result = invoke("estimate", path, "-e", "kalman", "--out", tmp_path / "u.h5", "--rrd", rrd)
     assert result.exit_code == 0, result.output
     entities, static = read_rrd(rrd)
     got_t = entities["/estimate/input"]["position"][0]
@@ -597,11 +589,11 @@ def test_a_unix_time_record_starts_the_time_axis_at_its_first_stamp(cli, tmp_pat
     assert "seconds since the first stamp, t = 10000000000 s" in text
 
 
-def test_more_runs_than_a_recording_holds_show_one_seed_per_variant(cli, tmp_path):
+def test_more_runs_than_a_recording_holds_show_one_seed_per_variant(tmp_path):
     from frictionlab.viewer.stream import MAX_RUNS
 
     rrd = tmp_path / "c.rrd"
-    result = cli(
+    result = invoke(
         "compare",
         CONFIGS / "compare-noisy.yaml",
         "--set",
@@ -645,21 +637,21 @@ def test_for_viewing_keeps_the_first_seed_then_the_first_variants():
     assert "leaving out 36 runs (6 variants and the other seeds)" in note
 
 
-def test_rerun_off_is_refused_before_running(cli, tmp_path, monkeypatch):
+def test_rerun_off_is_refused_before_running(tmp_path, monkeypatch):
     monkeypatch.setenv("RERUN", "off")
     for args in (
         ["compare", CONFIGS / "paper.yaml", "-e", "true", *SHORT, "--out", tmp_path / "c"],
         ["estimate", CONFIGS / "signals" / "sine.yaml", "-e", "kalman", "--out", tmp_path / "e.h5"],
         ["run", CONFIGS / "paper.yaml", *SHORT, "--out", tmp_path / "r.h5"],
     ):
-        result = cli(*args, "--rrd", tmp_path / "x.rrd")
+        result = invoke(*args, "--rrd", tmp_path / "x.rrd")
         assert result.exit_code == 2 and "Rerun logging is off" in result.stderr
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_plus_in_a_label_does_not_merge_variants(cli, tmp_path):
+def test_a_plus_in_a_label_does_not_merge_variants(tmp_path):
     rrd = tmp_path / "c.rrd"
-    result = cli(
+    result = invoke(
         "compare",
         CONFIGS / "paper.yaml",
         "-e",
@@ -679,7 +671,7 @@ def test_a_plus_in_a_label_does_not_merge_variants(cli, tmp_path):
         "/runs/paper-levant-lipschitz-1.0e20",
         "/runs/paper-levant-lipschitz-1.0e-20",
     }
-    again = cli(
+    again = invoke(
         "compare",
         CONFIGS / "paper.yaml",
         "-e",
