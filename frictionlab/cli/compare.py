@@ -39,14 +39,7 @@ def compare(
         ),
     ] = None,
     force: options.Force = False,
-    workers: Annotated[
-        int | None,
-        typer.Option(
-            "--workers",
-            metavar="N",
-            help="Worker processes (default: min(runs, CPUs); 1 runs in this process).",
-        ),
-    ] = None,
+    workers: options.Workers = None,
     executor: options.Executor = "local",
     scheduler: options.Scheduler = None,
     as_json: options.Json = False,

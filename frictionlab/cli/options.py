@@ -66,6 +66,14 @@ Rrd = Annotated[
     ),
 ]
 
+Workers = Annotated[
+    int | None,
+    typer.Option(
+        "--workers",
+        metavar="N",
+        help="Local worker processes (default: min(runs, CPUs); 1 runs in this process).",
+    ),
+]
 Executor = Annotated[
     str,
     typer.Option(

@@ -79,14 +79,7 @@ def sweep(
         ),
     ] = 1,
     set_: options.Set = None,
-    workers: Annotated[
-        int | None,
-        typer.Option(
-            "--workers",
-            metavar="N",
-            help="Local worker processes (default: min(runs, CPUs); 1 runs here).",
-        ),
-    ] = None,
+    workers: options.Workers = None,
     out: Annotated[
         Path | None,
         typer.Option(
