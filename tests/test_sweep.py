@@ -307,7 +307,7 @@ def test_events_of_each_run_and_of_the_file(tmp_path):
         def emit(self, record):
             records.append(record)
 
-    logger = logging.getLogger("frictionlab.sweep")
+    logger = logging.getLogger("frictionlab")  # the engine's events and the files'
     handler, level = Keep(), logger.level
     logger.addHandler(handler)
     logger.setLevel(logging.INFO)
@@ -326,8 +326,9 @@ def test_events_of_each_run_and_of_the_file(tmp_path):
     }  # fmt: skip
     assert points[0]["path"] is None and points[0]["samples"] == 1000  # no results file kept
     written = [r.fields for r in records if r.event == "file_written"]
-    assert written[-1]["kind"] == "sweep" and written[-1]["size"] > 0
-    assert len(written) == 1 + 2  # at the start, then after each batch (of one run: 2 rows left)
+    assert written[-1]["kind"] == "sweep file" and written[-1]["size"] > 0
+    assert len(written) == 1 + 2  # at the start, then after each batch (of one run: 2 rows left):
+    # one event a write
 
 
 def test_cli_table_json_and_show(tmp_path):

@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.errors import UserError
-from frictionlab.events import emit
 from frictionlab.hdf5 import reading, text, write_hdf5
 from frictionlab.metrics import UNITS
 from frictionlab.provenance import stamp
@@ -119,9 +118,7 @@ class SweepFile:
 
     def write(self) -> Path:
         """Write the file (atomically; a full disk is one UserError)."""
-        path = write_hdf5(self.path, self._write, force=True, what=WHAT)
-        emit(log, "file_written", path=str(path), size=path.stat().st_size, kind="sweep")
-        return path
+        return write_hdf5(self.path, self._write, force=True, what=WHAT)  # logs file_written
 
     def _columns(self) -> dict[str, np.ndarray]:
         """One array per column over every planned row (static ones filled once)."""
