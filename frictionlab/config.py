@@ -346,8 +346,11 @@ def read_text(path: Path, what: str) -> str:
 
     try:
         return read_input(path, what, MAX_TEXT_BYTES).decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise UserError(f"{path}: cannot read {what} ({err.__class__.__name__}: {err})") from None
+    except UnicodeDecodeError as err:  # a binary file: say where it stops being text
+        byte = err.object[err.start]
+        raise UserError(
+            f"{path}: cannot read {what}: not UTF-8 text (byte {byte:#04x} at offset {err.start})"
+        ) from None
     except OSError as err:
         raise UserError(f"{path}: cannot read {what} ({err.__class__.__name__}: {err})") from None
 
