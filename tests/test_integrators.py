@@ -36,7 +36,7 @@ def test_convergence_order(key):
     for h in steps:
         x = X0
         for _ in range(round(T / h)):
-            x = advance(P, *x, U, h, 1)
+            x = advance(P, x, U, h, 1)
         errors.append(np.max(np.abs(np.array(x) - exact)))
     slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
     assert slope == pytest.approx(cls.order, abs=0.25), (key, errors)
@@ -47,5 +47,5 @@ def test_substeps_are_equal_steps(key):
     advance = importlib.import_module(INTEGRATORS.get(key).module_name()).advance
     x = X0
     for _ in range(4):
-        x = advance(P, *x, U, 0.01, 1)
-    assert advance(P, *X0, U, 0.04, 4) == x
+        x = advance(P, x, U, 0.01, 1)
+    assert advance(P, X0, U, 0.04, 4) == x

@@ -48,13 +48,15 @@ def test_driven_mass_reaches_the_force_balance():
     p[3] = (
         1.0  # σ2 = 1 N s/m so that v* is moderate: 2 = g(v*) + v* → v* = 1 (g(1) = fc + 0.5e−100)
     )
-    y, v, z = 0.0, 0.0, 0.0
+    x = (0.0, 0.0, 0.0)
     for _ in range(4000):  # 400 s: forty of the M/σ2 = 10 s velocity time constants
-        y, v, z = advance(p, y, v, z, 2.0, 0.1, 10)
+        x = advance(p, x, 2.0, 0.1, 10)
+    _y, v, z = x
     assert v == pytest.approx(1.0, rel=1e-9)
     assert z == pytest.approx(lugre.stribeck(p, 1.0) / p[1], rel=1e-9)
     assert lugre.force(p, v, z) == pytest.approx(2.0, rel=1e-9)
-    _dy, dv, dz = derivatives(p, y, v, z, 2.0)
+    (_dy, dv, dz), f = derivatives(p, 2.0, x)
+    assert f == lugre.force(p, v, z)
     assert dv == pytest.approx(0.0, abs=1e-9) and dz == pytest.approx(0.0, abs=1e-9)
 
 
@@ -66,7 +68,7 @@ def test_presliding_is_a_spring():
     y, v, z = 0.0, 0.0, 0.0
     rising = True
     for _ in range(4000):
-        y, v, z = advance(p, y, v, z, u, 0.01, 1)
+        y, v, z = advance(p, (y, v, z), u, 0.01, 1)
         rising = rising and v > 0
         if rising:
             # dz/dy = 1 − σ0 z / g(v) with g ≥ fc: the deflection is the displacement, to σ0 z/fc

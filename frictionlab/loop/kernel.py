@@ -1,14 +1,19 @@
 """The compiled simulation loop, generated once per combination of blocks and cached on disk.
 
 numba does not cache a kernel that receives jitted functions as arguments, so the loop is written
-out as a small module per combination of blocks (`Blocks`: reference, estimator, controller,
-integrator, the stages of the sensor, actuator and disturbance chains, where the noise goes) that
-imports each block's compiled functions as module globals; numba then inlines them and caches the
-kernel in that module's cache. The module's name carries a hash of every source file the kernel
+out as a small module per combination of blocks (`Blocks`: reference, estimator, controller, friction model,
+integrator, the stages of the sensor, actuator and disturbance chains, where the noise goes, what
+the controller drives) that imports each block's compiled functions as module globals; numba then
+inlines them and caches the kernel in that module's cache. The plant's right-hand side
+(frictionlab.model.plant) and the integrator's `advance` call the friction model, so their source
+is written into the module (`EMITTED`, `PLANT`), where the friction's functions are globals: any
+friction model runs with any integrator, compiled and cached, and the plant state is one array
+x = (y, v, s…) a tuple of the length the model has (frictionlab.model.vectors), kept in
+registers, so that the paper's plant runs as fast as on its three scalars. The module's name carries a hash of every source file the kernel
 calls, so editing any block yields a new module and a fresh compile.
 
-The families are registered in two tables: `FAMILIES` (one block each, the names its contract's
-functions take in the loop) and `CHAINS` (stages in order, the variable each chain carries, what
+The families are registered in tables: `FAMILIES` (one block each, the names its contract's
+functions take in the loop), `EMITTED` (one block each, whose functions are written out) and `CHAINS` (stages in order, the variable each chain carries, what
 it starts from). A chain that has no stage writes no code: a scenario without a sensor, actuator
 or disturbance runs the loop it always ran, bit for bit. The stages' parameter and state vectors
 reach the kernel as two tuples of arrays, `stage_p[i]`, `stage_s[i]` for the i-th stage over the
@@ -21,7 +26,9 @@ else ~/.cache/frictionlab. Numba's cache is in a folder per version of the packa
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
+import inspect
 import os
 import re
 import sys
@@ -56,8 +63,10 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
     noise[k − k_start] is the noise of sample k; the kept sample k (row r = k / every) goes to
     rec[r − row0], so that `rec` may hold the whole record (row0 = 0) or one block of it. All
     state lives in the arrays passed in (x, est_s, ctl_s, stage_s, acc), so consecutive calls
-    over consecutive ranges give the same bits as one call over the whole range."""
-    y, v, z = x[0], x[1], x[2]
+    over consecutive ranges give the same bits as one call over the whole range. The plant state
+    x = [y, v, s…] is a tuple while it runs, written back to x at the end."""
+    xs = {unpack}  # the plant state as a tuple: kept in registers
+    y, v = xs[0], xs[1]
     n_est, n_ctl, n_ctl_s = est_out.size, ctl_out.size, ctl_s.size
     # accumulators in locals: the compiler keeps them in registers
 {load_accumulators}
@@ -70,10 +79,11 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
             estimator_init(est_p, est_s, ym)
         vhat = estimator_update(est_p, est_s, ym, v, ts, est_out)
         u = controller_update(ctl_p, ctl_s, t, {yd_controller}, yd1, yd2, ym, vhat, ts, ctl_out)
-{actuator}{disturbance}        f = friction(plant_p, v, z)
-
+{actuator}{disturbance}{drive_in}        _rates, f = derivatives(plant_p, {plant_force}, xs)
+{drive_out}
         if k % every == 0:
             r = k // every - row0
+            z = friction_deflection(plant_p, states(xs))
 {record_core}
             for j in range(n_est):
                 rec[r, {n_core} + j] = est_out[j]
@@ -93,9 +103,10 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
             sum_abs_du += abs(u - u_prev)
         u_prev = u
 
-        y, v, z = advance(plant_p, y, v, z, {plant_force}, ts, substeps)
+        xs = advance(plant_p, xs, {plant_force}, ts, substeps)
+        y, v = xs[0], xs[1]
         k += 1
-        finite = np.isfinite(y) and np.isfinite(v) and np.isfinite(z) and np.isfinite(u)
+        finite = np.isfinite(u) and all_finite(xs)
         for j in range(n_ctl_s):
             finite = finite and np.isfinite(ctl_s[j])
         if not finite:
@@ -109,7 +120,7 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
                 and np.isfinite(sum_u2) and np.isfinite(sum_abs_du)):
             status = 3
             break
-    x[0], x[1], x[2] = y, v, z
+    {pack} = xs
 {store_accumulators}
     return status, k
 '''
@@ -117,20 +128,24 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
 
 @dataclass(frozen=True)
 class Blocks:
-    """The block modules that select a kernel: one per family of `FAMILIES`, the stages' modules
-    (in their order) per chain of `CHAINS`, and what the noise is added to."""
+    """The block modules that select a kernel: one per family of `FAMILIES` and `EMITTED`, the
+    stages' modules (in their order) per chain of `CHAINS`, what the noise is added to, and what
+    the controller's output drives (`PLANT`: a force, or the contact's velocity)."""
 
     reference: str
     estimator: str
     controller: str
     integrator: str
+    friction: str = "frictionlab.model.friction.lugre"
+    size: int = 3  # of the plant state x = [y, v, s…]: the friction model's states and two
     sensor: tuple[str, ...] = ()
     actuator: tuple[str, ...] = ()
     disturbance: tuple[str, ...] = ()
     noise_on: str = "measurement"
+    drive: str = "force"
 
     def modules(self) -> tuple[str, ...]:
-        return tuple(getattr(self, f) for f in FAMILIES) + tuple(
+        return tuple(getattr(self, f) for f in (*FAMILIES, *EMITTED)) + tuple(
             m for c in CHAINS for m in getattr(self, c)
         )
 
@@ -144,13 +159,26 @@ class ChainSlot:
     start: str | None
 
 
-# The families of one block each → {contract function: its name in the loop}.
+# The families of one block each whose functions the loop imports → {contract function: its
+# name in the loop}.
 FAMILIES = {
     "reference": {"evaluate": "reference"},
     "estimator": {"init": "estimator_init", "update": "estimator_update"},
     "controller": {"update": "controller_update"},
-    "integrator": {"advance": "advance"},
+    "friction": {
+        "rates": "friction_rates",
+        "force": "friction_force",
+        "update": "friction_update",
+        "deflection": "friction_deflection",
+    },
 }
+# The families whose functions' source is written into the loop's module, so that they call the
+# plant's right-hand side of this kernel's friction model as module globals (numba caches a
+# kernel whose callees are globals, never one that takes them as arguments).
+EMITTED = {"integrator": ("advance",)}
+# The plant's right-hand side, emitted as `derivatives` (frictionlab.model.plant): the force
+# balance, or the contact moved by a velocity drive (Controller.plant_input).
+PLANT = {"force": "derivatives", "velocity": "kinematic"}
 # The chains, in the loop's order (docs/simulation.md steps 2, 4a, 4b): the sensor reads y_m from
 # y (+ n_k), the actuator turns u into the applied force u_a, the loads add up to d.
 CHAINS = {
@@ -164,6 +192,12 @@ MEASUREMENT = {
     "reference": ("        ym = y\n        ydc = yd + noise[k - k_start]\n", "ydc"),
 }
 INDENT = " " * 8
+# A velocity drive's u_k is the contact's velocity over the sample; the force the drive then
+# applies, F, is what the loop records and scores as u (docs/model.md §11).
+DRIVE = {
+    "force": ("", ""),
+    "velocity": (f"{INDENT}v = u\n{INDENT}xs = join(xs[0], v, states(xs))\n", f"{INDENT}u = f\n"),
+}
 
 
 def chain_code(family: str, count: int, first: int, slot: ChainSlot) -> str:
@@ -196,10 +230,15 @@ def loop_source(blocks: Blocks) -> str:
     force = "ua" if blocks.actuator else "u"
     if blocks.disturbance:
         force += " + d"
+    drive_in, drive_out = DRIVE[blocks.drive]
     return LOOP.format(
+        unpack="(" + "".join(f"x[{i}], " for i in range(blocks.size)) + ")",
+        pack=", ".join(f"x[{i}]" for i in range(blocks.size)),
         measurement=measurement,
         yd_controller=yd_controller,
         plant_force=force,
+        drive_in=drive_in,
+        drive_out=drive_out,
         record_core="\n".join(f"{indent}rec[r, {i}] = {s.local}" for i, s in enumerate(core)),
         load_accumulators="\n".join(f"    {a} = acc[{i}]" for i, a in enumerate(ACCUMULATORS)),
         store_accumulators="\n".join(f"    acc[{i}] = {a}" for i, a in enumerate(ACCUMULATORS)),
@@ -210,14 +249,16 @@ def loop_source(blocks: Blocks) -> str:
 
 def header(blocks: Blocks, digest: str) -> str:
     """The generated module's docstring and imports: each family's functions under their loop
-    names, each stage's as <family>_init_<j> and <family>_<j>."""
+    names, each stage's as <family>_init_<j> and <family>_<j>; then the plant's right-hand side
+    and the emitted families' functions, compiled here against this friction model."""
     lines = [
         f'"""Generated by frictionlab.loop.kernel: {", ".join(blocks.modules())}; noise on '
-        f'{blocks.noise_on}. Sources hash {digest}. Do not edit."""',
+        f"{blocks.noise_on}; the controller drives the {blocks.drive}. Sources hash {digest}. "
+        'Do not edit."""',
         "import numpy as np",
         "from numba import njit",
         "",
-        "from frictionlab.model.lugre import force as friction",
+        "from frictionlab.model.vectors import add, all_finite, axpy, join, scale, states",
     ]
     for family, names in FAMILIES.items():
         imported = ", ".join(f"{fn} as {name}" for fn, name in names.items())
@@ -225,12 +266,25 @@ def header(blocks: Blocks, digest: str) -> str:
     for family in CHAINS:
         for j, module in enumerate(getattr(blocks, family)):
             lines.append(f"from {module} import init as {family}_init_{j}, apply as {family}_{j}")
-    return "\n".join(lines) + "\n"
+    plant = importlib.import_module("frictionlab.model.plant")
+    parts = ["\n".join(lines), function_source(getattr(plant, PLANT[blocks.drive]), "derivatives")]
+    for family, functions in EMITTED.items():
+        module = importlib.import_module(getattr(blocks, family))
+        parts += [function_source(getattr(module, fn), fn) for fn in functions]
+    return "\n\n".join(parts) + "\n"
+
+
+def function_source(function, name: str) -> str:
+    """The source of a compiled function (decorator included), its `def` named `name`."""
+    source = inspect.getsource(getattr(function, "py_func", function))
+    return re.sub(r"^def \w+\(", f"def {name}(", source, count=1, flags=re.M)
 
 
 # the modules every kernel calls, whatever its blocks
 CORE_SOURCES = (
     "frictionlab.model.lugre",
+    "frictionlab.model.friction.lugre",
+    "frictionlab.model.vectors",
     "frictionlab.model.plant",
     "frictionlab.model.fuzzy",
     "frictionlab.model.component",
@@ -300,13 +354,17 @@ def _tail(module: str) -> str:
 def kernel_module(blocks: Blocks) -> ModuleType:
     """The generated module for one combination of block modules (imported once per process)."""
     digest = source_digest(blocks.modules())
-    words = [_tail(getattr(blocks, f)) for f in FAMILIES]
+    words = [_tail(getattr(blocks, f)) for f in (*FAMILIES, *EMITTED)]
     for family in CHAINS:
         stages = getattr(blocks, family)
         if stages:
             words.append(family[0] + "".join(_tail(m)[:4] for m in stages))
     if blocks.noise_on != "measurement":
         words.append("nref")
+    if blocks.drive != "force":
+        words.append(blocks.drive)
+    if blocks.size != 3:
+        words.append(f"x{blocks.size}")
     text = header(blocks, digest) + loop_source(blocks)
     return load_generated(f"kernel_{'_'.join(words)}_{digest}", text)
 

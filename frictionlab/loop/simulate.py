@@ -25,7 +25,7 @@ from frictionlab.base.events import emit, enabled
 from frictionlab.loop import kernel
 from frictionlab.loop.metrics import ACCUMULATORS, from_accumulators
 from frictionlab.loop.run import Run
-from frictionlab.model.plant import parameter_vector
+from frictionlab.model.plant import initial_state, parameter_vector
 from frictionlab.model.registry import INTEGRATORS
 from frictionlab.scenario.model import Scenario
 
@@ -66,15 +66,18 @@ def noise_sequence(scenario: Scenario) -> np.ndarray:
 
 
 def kernel_key(scenario: Scenario) -> kernel.Blocks:
-    """The block modules (reference, estimator, controller, integrator, the chains' stages) and
-    the noise's target that select a kernel."""
+    """The block modules (reference, estimator, controller, integrator, friction model, the
+    chains' stages), the noise's target and what the controller drives that select a kernel."""
     chains = {name: chain.modules() for name, chain in scenario.chains().items()}
     return kernel.Blocks(
         scenario.reference.module_name(),
         scenario.estimator.module_name(),
         scenario.controller.module_name(),
         INTEGRATORS.get(scenario.simulation.integrator).module_name(),
+        scenario.plant.friction.module_name(),
+        len(initial_state(scenario.plant)),
         noise_on=scenario.noise.on,
+        drive=scenario.controller.plant_input,
         **chains,
     )
 
@@ -95,7 +98,8 @@ def load_kernel(scenario: Scenario, notify: Notify | None = None):
         notify(
             "compiling the simulation kernel (first run only) for estimator "
             f"{scenario.estimator.kind_key}, controller {scenario.controller.kind_key}, reference "
-            f"{scenario.reference.kind_key}, integrator {scenario.simulation.integrator}…"
+            f"{scenario.reference.kind_key}, friction {scenario.plant.friction.kind_key}, "
+            f"integrator {scenario.simulation.integrator}…"
         )
     return module.simulate
 
@@ -123,8 +127,7 @@ class Loop:
         self.loading = time.perf_counter() - asked
         self.n, self.ts, self.every = sim.samples, sim.sample_time, scenario.output.every
         self.layout = scenario.layout()
-        init = scenario.plant.initial
-        self.x = np.array([init.position, init.velocity, init.bristle])
+        self.x = initial_state(scenario.plant)
         self.acc = np.zeros(len(ACCUMULATORS))
         stage_p, stage_s = stage_vectors(scenario)
         self.head = (

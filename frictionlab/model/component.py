@@ -13,7 +13,18 @@ and `s` its float64 state vector (mutated in place):
               true velocity, for oracles only.
 - controller: ``update(p, s, t, y_d, y_d', y_d'', y_m, v̂, Ts, out) -> u``: the force at t_k, then the
               state advanced; `out` receives `signals` at t_k, `out[0]` being F̂.
-- integrator: ``advance(p_plant, y, v, z, u, h, n) -> (y, v, z)``: n steps of length h / n.
+- friction:   ``rates(p, v, u, s) -> ds``: s', the rates of the model's states s at the sliding
+              velocity v [m/s] under the force u [N] (what acts on the mass besides friction; only a
+              stick model reads it); ``force(p, v, u, s, ds) -> F`` [N], ds being `rates`' result;
+              ``update(p, u, x) -> x`` after every plant step, on the plant state x = (y, v, s…):
+              the discrete part of a hybrid model (stick/slip modes), else x itself;
+              ``deflection(p, s) -> z`` [m], what the record's `bristle` holds (docs/model.md §10).
+              `p` is the plant's vector [M, …]; s, ds and x are tuples (frictionlab.model.vectors).
+- integrator: ``advance(p_plant, x, u, h, n) -> x``: n steps of length h / n from the plant state
+              x = (y, v, s…), u held. Its source is written into the generated loop module, where
+              `derivatives` (frictionlab.model.plant) and `friction_update` are the scenario's
+              friction model's: it may call only those, frictionlab.model.vectors' functions and
+              `range` (checked when it is registered).
 - stage of a chain (sensor, actuator, load): ``init(p, s, x0)`` once, at k = 0, with the chain's
               value x0 where the stage stands; ``apply(p, s, t, x) -> x``: the chain's value after the
               stage at t_k, the state advanced. A chain runs its stages in their `position` order.
@@ -121,6 +132,10 @@ class Controller(Component):
         "update": ("p", "s", "t", "yd", "yd1", "yd2", "ym", "vhat", "ts", "out")
     }
 
+    # what u_k drives: the force on the mass (every feedback law), or the contact's velocity (a
+    # velocity drive: the plant is moved kinematically, docs/model.md §11)
+    plant_input: ClassVar[str] = "force"
+
     def signals(self) -> tuple[Signal, ...]:
         """Channels recorded under /signals/; the first is always friction_estimate (F̂)."""
         raise NotImplementedError
@@ -132,11 +147,50 @@ class Controller(Component):
 class Integrator(Component):
     """A fixed-step ODE method for the plant over one held-input sample."""
 
-    functions: ClassVar[dict[str, tuple[str, ...]]] = {
-        "advance": ("p", "y", "v", "z", "u", "h", "n")
-    }
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {"advance": ("p", "x", "u", "h", "n")}
+    # the only globals `advance` may call: it is compiled in the loop's module, beside the plant's
+    # right-hand side of the scenario's friction model (frictionlab.loop.kernel)
+    emitted: ClassVar[frozenset[str]] = frozenset(
+        {"derivatives", "friction_update", "axpy", "add", "scale", "range"}
+    )
 
     order: ClassVar[int]
+
+
+class Friction(Component):
+    """A friction model of the plant's contact (docs/model.md §1, §10): F from the sliding
+    velocity and the model's own states s, a number of them fixed by its parameters.
+
+    The plant's parameter vector is [M, σ0, σ1, σ2, fc, fs, vs, extras…] for every model (the
+    LuGre layout of frictionlab.model.lugre; a slot a model has no use for holds 0, or the value
+    that keeps the shared g(v) defined), so the Stribeck level g(v) is one function for all."""
+
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {
+        "rates": ("p", "v", "u", "s"),
+        "force": ("p", "v", "u", "s", "ds"),
+        "update": ("p", "u", "x"),
+        "deflection": ("p", "s"),
+    }
+    # reads u, the force on the mass (a stick model): undefined under a velocity drive
+    needs_force: ClassVar[bool] = False
+
+    def vector(self, mass: float) -> np.ndarray:
+        """The plant's parameter vector [M, σ0, σ1, σ2, fc, fs, vs, extras…] (float64)."""
+        raise NotImplementedError
+
+    def initial_state(self, bristle: float) -> np.ndarray:
+        """The states s at t = 0 for the initial deflection `bristle` [m] (plant.initial.bristle):
+        those whose `deflection` is `bristle`, as far as the model can hold it."""
+        raise NotImplementedError
+
+    def steady(self, v) -> np.ndarray:
+        """The analytic friction force [N] at a constant sliding velocity v ≠ 0 [m/s]."""
+        raise NotImplementedError
+
+    def lugre_equivalent(self) -> dict[str, float | None]:
+        """σ0 [N/m], σ1 [N s/m], σ2 [N s/m] of the LuGre model this one stands for, for a
+        compensator that assumes LuGre (docs/model.md §10); None where it has none."""
+        raise NotImplementedError
 
 
 class Stage(Component):

@@ -20,14 +20,14 @@ from numba import njit
 SIGMA0, SIGMA1, SIGMA2, FC, FS, VS = 1, 2, 3, 4, 5, 6
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def stribeck(p, v):
     """g(v) = fc + (fs − fc) exp(−(v/vs)²) [N]: the steady friction level at velocity v."""
     r = v / p[VS]
     return p[FC] + (p[FS] - p[FC]) * math.exp(-r * r)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bristle_rate(p, v, z):
     """z' = v − σ0 |v| z / g(v) [m/s]."""
     return v - p[SIGMA0] * abs(v) * z / stribeck(p, v)

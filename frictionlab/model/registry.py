@@ -20,6 +20,7 @@ point names a module (or callable) whose import registers its classes.
 from __future__ import annotations
 
 import difflib
+import dis
 import importlib
 import inspect
 import pkgutil
@@ -78,7 +79,30 @@ def contract_problem(cls: Any) -> str | None:
             count = -1
         if count != len(params):
             problems.append(f"{function} takes {count} argument(s); expected {wanted}")
+    emitted = getattr(cls, "emitted", None)
+    if emitted is not None and not problems:
+        problems += emitted_problems(module, cls.functions, emitted)
     return "; ".join(problems) or None
+
+
+def emitted_problems(module: Any, functions: Iterable[str], allowed: frozenset[str]) -> list[str]:
+    """The globals each function of `module` calls beyond `allowed`: its source is written into the
+    generated loop module (frictionlab.loop.kernel), where only those names are defined."""
+    problems = []
+    for function in functions:
+        python = getattr(getattr(module, function), "py_func", getattr(module, function))
+        names = {
+            i.argval
+            for i in dis.get_instructions(python)
+            if i.opname in ("LOAD_GLOBAL", "LOAD_NAME")
+        }
+        extra = sorted(names - allowed)
+        if extra:
+            problems.append(
+                f"{function} uses {', '.join(extra)}: its source runs in the loop's module, "
+                f"where only {', '.join(sorted(allowed))} are defined"
+            )
+    return problems
 
 
 def import_modules(package: str, path: Iterable[str]) -> None:
@@ -187,6 +211,7 @@ REFERENCES: Registry = Registry("reference")
 ESTIMATORS: Registry = Registry("estimator", entry_point_group="frictionlab.estimators")
 CONTROLLERS: Registry = Registry("controller")
 INTEGRATORS: Registry = Registry("integrator")
+FRICTIONS: Registry = Registry("friction model")
 SENSORS: Registry = Registry("sensor stage")
 ACTUATORS: Registry = Registry("actuator stage")
 LOADS: Registry = Registry("disturbance")
@@ -196,6 +221,7 @@ ALL: dict[str, Registry] = {
     "estimator": ESTIMATORS,
     "controller": CONTROLLERS,
     "integrator": INTEGRATORS,
+    "friction model": FRICTIONS,
     "sensor": SENSORS,
     "actuator": ACTUATORS,
     "disturbance": LOADS,

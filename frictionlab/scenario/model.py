@@ -21,17 +21,26 @@ from frictionlab.model import (  # noqa: F401  (registries)
     controllers,
     disturbances,
     estimators,
+    friction,
     integrators,
     record,
     references,
     sensors,
 )
-from frictionlab.model.component import Component, Controller, Estimator, Reference, Section
+from frictionlab.model.component import (
+    Component,
+    Controller,
+    Estimator,
+    Friction,
+    Reference,
+    Section,
+)
 from frictionlab.model.record import Layout
 from frictionlab.model.registry import (
     ACTUATORS,
     CONTROLLERS,
     ESTIMATORS,
+    FRICTIONS,
     INTEGRATORS,
     LOADS,
     REFERENCES,
@@ -85,34 +94,21 @@ class KindOf:
         return {"anyOf": branches}
 
 
-class Friction(Section):
-    """LuGre parameters of the contact (Canudas de Wit et al. 1995)."""
-
-    sigma0: float = Field(5.0, gt=0, description="bristle stiffness σ0 [N/m]")
-    sigma1: float = Field(4.47213595499958, gt=0, description="bristle damping σ1 [N s/m]")
-    sigma2: float = Field(0.01, ge=0, description="viscous coefficient σ2 [N s/m]")
-    fc: float = Field(1.0, gt=0, description="Coulomb level fc [N]")
-    fs: float = Field(1.5, gt=0, description="stiction level fs [N]")
-    vs: float = Field(0.1, gt=0, description="Stribeck velocity vs [m/s]")
-
-    @model_validator(mode="after")
-    def _stiction_above_coulomb(self):
-        if self.fs < self.fc:
-            raise ValueError(f"fs: must be >= fc = {self.fc} (got {self.fs})")
-        return self
-
-
 class PlantInitial(Section):
     position: float = Field(0.0, description="y(0) [m]")
     velocity: float = Field(0.2, description="y'(0) [m/s]")
-    bristle: float = Field(1.0, description="z(0) [m]")
+    bristle: float = Field(
+        1.0, description="z(0) [m], the friction model's initial deflection (docs/model.md §10)"
+    )
 
 
 class Plant(Section):
-    """A mass on a LuGre contact (paper eq. 12)."""
+    """A mass on a friction contact (paper eq. 12), LuGre unless `friction.kind` says otherwise."""
 
     mass: float = Field(10.0, gt=0, description="M [kg]")
-    friction: Friction = Friction()
+    friction: Annotated[Friction, KindOf(FRICTIONS, "lugre")] = Field(
+        default_factory=lambda: FRICTIONS.get("lugre")()
+    )
     initial: PlantInitial = PlantInitial()
 
 
@@ -303,7 +299,7 @@ class Scenario(Section):
     @model_validator(mode="after")
     def _blocks_fit_the_run(self):
         """Each block's own check against the whole scenario (a table that covers the run)."""
-        blocks = [self.reference, self.estimator, self.controller]
+        blocks = [self.plant.friction, self.reference, self.estimator, self.controller]
         blocks += [s for chain in self.chains().values() for s in chain]
         for block in blocks:
             problem = block.check(self)

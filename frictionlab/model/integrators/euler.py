@@ -5,8 +5,10 @@ from typing import Literal
 from numba import njit
 
 from frictionlab.model.component import Integrator
+from frictionlab.model.friction.lugre import update as friction_update
 from frictionlab.model.plant import derivatives
 from frictionlab.model.registry import INTEGRATORS
+from frictionlab.model.vectors import axpy
 
 
 @INTEGRATORS.register
@@ -17,10 +19,10 @@ class Euler(Integrator):
     order = 1
 
 
-@njit(cache=True)
-def advance(p, y, v, z, u, h, n):
+@njit(cache=True, inline="always")
+def advance(p, x, u, h, n):
     dt = h / n
     for _ in range(n):
-        dy, dv, dz = derivatives(p, y, v, z, u)
-        y, v, z = y + dt * dy, v + dt * dv, z + dt * dz
-    return y, v, z
+        k1, _f = derivatives(p, u, x)
+        x = friction_update(p, u, axpy(x, dt, k1))
+    return x

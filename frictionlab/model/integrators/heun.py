@@ -5,8 +5,10 @@ from typing import Literal
 from numba import njit
 
 from frictionlab.model.component import Integrator
+from frictionlab.model.friction.lugre import update as friction_update
 from frictionlab.model.plant import derivatives
 from frictionlab.model.registry import INTEGRATORS
+from frictionlab.model.vectors import add, axpy
 
 
 @INTEGRATORS.register
@@ -17,13 +19,11 @@ class Heun(Integrator):
     order = 2
 
 
-@njit(cache=True)
-def advance(p, y, v, z, u, h, n):
+@njit(cache=True, inline="always")
+def advance(p, x, u, h, n):
     dt = h / n
     for _ in range(n):
-        a1, b1, c1 = derivatives(p, y, v, z, u)
-        a2, b2, c2 = derivatives(p, y + dt * a1, v + dt * b1, z + dt * c1, u)
-        y = y + 0.5 * dt * (a1 + a2)
-        v = v + 0.5 * dt * (b1 + b2)
-        z = z + 0.5 * dt * (c1 + c2)
-    return y, v, z
+        k1, _f = derivatives(p, u, x)
+        k2, _f = derivatives(p, u, axpy(x, dt, k1))
+        x = friction_update(p, u, axpy(x, 0.5 * dt, add(k1, k2)))
+    return x

@@ -5,8 +5,10 @@ from typing import Literal
 from numba import njit
 
 from frictionlab.model.component import Integrator
+from frictionlab.model.friction.lugre import update as friction_update
 from frictionlab.model.plant import derivatives
 from frictionlab.model.registry import INTEGRATORS
+from frictionlab.model.vectors import add, axpy, scale
 
 
 @INTEGRATORS.register
@@ -17,16 +19,17 @@ class RK4(Integrator):
     order = 4
 
 
-@njit(cache=True)
-def advance(p, y, v, z, u, h, n):
+@njit(cache=True, inline="always")
+def advance(p, x, u, h, n):
     dt = h / n
     half = 0.5 * dt
     for _ in range(n):
-        a1, b1, c1 = derivatives(p, y, v, z, u)
-        a2, b2, c2 = derivatives(p, y + half * a1, v + half * b1, z + half * c1, u)
-        a3, b3, c3 = derivatives(p, y + half * a2, v + half * b2, z + half * c2, u)
-        a4, b4, c4 = derivatives(p, y + dt * a3, v + dt * b3, z + dt * c3, u)
-        y = y + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        v = v + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-        z = z + dt / 6.0 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-    return y, v, z
+        k1, _f = derivatives(p, u, x)
+        k2, _f = derivatives(p, u, axpy(x, half, k1))
+        k3, _f = derivatives(p, u, axpy(x, half, k2))
+        k4, _f = derivatives(p, u, axpy(x, dt, k3))
+        # x + dt/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order
+        x = friction_update(
+            p, u, axpy(x, dt / 6.0, add(add(add(k1, scale(2.0, k2)), scale(2.0, k3)), k4))
+        )
+    return x
