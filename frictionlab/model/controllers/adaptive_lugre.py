@@ -84,6 +84,17 @@ class AdaptiveLuGre(Controller):
             )
         return self
 
+    def check(self, scenario) -> str | None:
+        missing = self.nominal.missing(scenario.plant)
+        if missing:
+            kind = scenario.plant.friction.kind_key
+            return (
+                f"controller.nominal.{missing[0]}: the plant's friction model {kind!r} has no "
+                f"LuGre {', '.join(missing)} for the compensator to assume (docs/model.md §10); "
+                f"give controller.nominal.{missing[0]}"
+            )
+        return None
+
     def parameters(self, scenario) -> np.ndarray:
         m, s0, s1, s2 = self.nominal.resolve(scenario.plant)
         rho = s0 / s1
