@@ -60,7 +60,7 @@ def _written_out(function, sized: str, element: str, start: int = 0, head: str =
     arguments = ", ".join(inspect.signature(function).parameters)
     position = list(inspect.signature(function).parameters).index(sized)
 
-    def typing(*types):
+    def typing(*types) -> object:
         n = len(types[position])
         parts = [element.format(i=i) for i in range(start, n)]
         if sep == ", ":

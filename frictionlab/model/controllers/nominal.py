@@ -41,4 +41,4 @@ class Nominal(NominalMass):
         if any(v is None for v in values):
             raise ValueError(f"controller.nominal: give {', '.join(self.missing(plant))}")
         mass = plant.mass if self.mass is None else self.mass
-        return (mass, float(values[0]), float(values[1]), float(values[2]))  # type: ignore[arg-type]
+        return (mass, float(values[0]), float(values[1]), float(values[2]))

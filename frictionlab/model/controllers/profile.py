@@ -14,6 +14,7 @@ Parameter vector (after the drive's own head): n, t_1 … t_n, w_1 … w_n, A, f
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -38,7 +39,7 @@ class Profile(Section):
     @field_validator("points")
     @classmethod
     def _times_do_not_decrease(cls, points):
-        for (t0, _), (t1, _) in zip(points, points[1:], strict=False):
+        for (t0, _), (t1, _) in itertools.pairwise(points):
             if t1 < t0:
                 raise ValueError(f"time {t1:g} s comes after {t0:g} s; the times must not decrease")
         return points
