@@ -29,7 +29,15 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from frictionlab.base.errors import UserError
-from frictionlab.report import claims, encoder, estimators, findings, robust, sections
+from frictionlab.report import (
+    claims,
+    encoder,
+    estimators,
+    findings,
+    lugre1995,
+    robust,
+    sections,
+)
 from frictionlab.report.context import IMAGES, PRESETS, Context, Notify
 from frictionlab.report.maps import best_gains
 from frictionlab.store.files import check_writable, write_atomically
@@ -47,6 +55,7 @@ SECTIONS: list[Section] = [
     estimators.closed_loop,
     estimators.open_loop,
     encoder.section,
+    lugre1995.section,
 ]
 
 

@@ -16,19 +16,21 @@ Each experiment is a preset in configs/lugre-1995/ and a measure of its run:
   frequencies asked and every width is positive (F higher while the velocity rises: the friction
   lags it).
 - `breakaway`: a force ramped at a rate γ on a mass at rest. The break-away force is the largest
-  friction force before |v| first exceeds SLIDING × vs (the force at which it slides). Holds when
+  friction force before |v| first exceeds SLIDING = 10 vs (the force at which it slides). Holds when
   it strictly falls from each rate asked to the next.
 - `stick_slip`: a spring of k_s pulled at v_p. A stick phase is a stretch of at least STICK_TIME
-  with |v| < vs/10; counted over the last half of the run, with the period (between slip onsets)
+  with |v| < STICK_SPEED = vs/10; counted over the last half of the run, with the period (between slip onsets)
   and the spring force at break-away. Holds when the mass sticks at the preset's v_p and a critical
   pull velocity exists above which it does not (found by bisection, `critical_velocity`).
 
-Every measure reads a run's recorded signals (output.every = 1 where a measure needs every
+The speeds are those of the 1995 set's vs = 1 mm/s for every model (Dahl has no vs). Every
+measure reads a run's recorded signals (output.every = 1 where a measure needs every
 sample); `Runner` makes the runs, so that the report can keep and cite them.
 """
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from collections.abc import Callable, Sequence
@@ -37,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from frictionlab.loop.run import Run
+from frictionlab.model.registry import FRICTIONS
 
 PRESETS = {
     "presliding": "lugre-1995/presliding",
@@ -47,9 +50,10 @@ PRESETS = {
 STIFFNESS_TOL = 0.02  # the tangent stiffness within 2 % of σ0
 PRESLIDING = 10.0  # |y| < 10 fs/σ0: still presliding (the bristle's reach is about fs/σ0)
 VIRGIN = (0.02, 0.12)  # the force range of the stiffness fit [N]
-SLIDING = 10.0  # |v| > 10 vs: sliding
+# the speeds that tell sliding from sticking, those of the 1995 set's vs = 1 mm/s, for every model
+SLIDING = 0.01  # |v| > 10 vs = 10 mm/s: sliding [m/s]
+STICK_SPEED = 1e-4  # |v| < vs/10 = 0.1 mm/s: stuck [m/s]
 STICK_TIME = 0.02  # [s] a stick phase lasts at least this long
-STICK_SPEED = 0.1  # |v| < 0.1 vs: stuck
 OMEGAS = (1.0, 10.0, 25.0)  # [rad/s], the frequencies of the 1995 figure
 RATES = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # [N/s], the range of the 1995 figure
 WIDE_RATES = (0.1, 0.3, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0, 1000.0)
@@ -73,14 +77,22 @@ class Verdict:
 
 
 def friction_values(run: Run) -> dict[str, float]:
-    """σ0 [N/m] (the model's LuGre equivalent; NaN when it has none), fs, vs of the run's plant."""
+    """σ0 [N/m] (the model's LuGre equivalent; NaN when it has none) and fs [N] (fc for Dahl) of
+    the run's plant."""
     f = run.scenario.plant.friction
     sigma0 = f.lugre_equivalent()["sigma0"]
     return {
         "sigma0": math.nan if sigma0 is None else float(sigma0),
         "fs": float(getattr(f, "fs", getattr(f, "fc", math.nan))),
-        "vs": float(getattr(f, "vs", math.nan)),
     }
+
+
+def model_override(kind: str, friction: dict, **extra) -> str:
+    """`plant.friction=…` for the model `kind` with the keys it takes of the LuGre section
+    `friction` (the same σ0, σ1, σ2, fc, fs, vs where it has them), and `extra`."""
+    model = FRICTIONS.get(kind)
+    values = {k: v for k, v in friction.items() if k in model.model_fields and k != "kind"}
+    return "plant.friction=" + json.dumps({"kind": kind, **values, **extra})
 
 
 # --- presliding --------------------------------------------------------------------------------
@@ -97,7 +109,7 @@ class Presliding:
 
 def presliding(run: Run) -> Presliding:
     s = run.signals
-    t, y, u = s["time"], s["position"], s["control"]
+    _t, y, u = s["time"], s["position"], s["control"]
     first_peak = int(np.argmax(u))  # the end of the first ramp
     virgin = (u[: first_peak + 1] >= VIRGIN[0]) & (u[: first_peak + 1] <= VIRGIN[1])
     if virgin.sum() < 8:
@@ -111,7 +123,9 @@ def presliding(run: Run) -> Presliding:
     end_hold = first_peak + (int(drops[0]) if drops.size else u.size - first_peak)
     y_peak = float(np.max(y[:end_hold]))
     unloaded = np.nonzero(u[end_hold:] <= 0.0)[0]
-    residue = float(y[end_hold + unloaded[0]] / y_peak) if unloaded.size and y_peak > 0 else math.nan
+    residue = (
+        float(y[end_hold + unloaded[0]] / y_peak) if unloaded.size and y_peak > 0 else math.nan
+    )
     return Presliding(
         float(stiffness),
         float(np.max(np.abs(y))),
@@ -176,7 +190,7 @@ def lag_loop(run: Run, omega: float) -> Loop:
 def lag_verdict(loops: Sequence[Loop]) -> Verdict:
     areas = [lp.area for lp in loops]
     widths = [lp.width for lp in loops]
-    widening = all(b > a for a, b in zip(areas, areas[1:], strict=False))
+    widening = all(b > a for a, b in itertools.pairwise(areas))
     holds = bool(widening and all(w > 0 for w in widths))
     return Verdict(
         "the friction force lags the velocity: a hysteresis loop that widens with the frequency",
@@ -205,19 +219,18 @@ def ramp_overrides(rate: float, fs: float = 1.5) -> tuple[str, ...]:
 
 
 def breakaway_force(run: Run) -> float:
-    """The largest friction force before |v| first exceeds SLIDING × vs [N] (NaN if it never
+    """The largest friction force before |v| first exceeds SLIDING [N] (NaN if it never
     slides)."""
     s = run.signals
-    vs = friction_values(run)["vs"]
     v, f = s["velocity"], s["friction"]
-    sliding = np.nonzero(np.abs(v) > SLIDING * vs)[0]
+    sliding = np.nonzero(np.abs(v) > SLIDING)[0]
     if sliding.size == 0:
         return math.nan
     return float(np.max(f[: sliding[0] + 1]))
 
 
 def breakaway_verdict(rates: Sequence[float], forces: Sequence[float]) -> Verdict:
-    falls = all(b < a for a, b in zip(forces, forces[1:], strict=False))
+    falls = all(b < a for a, b in itertools.pairwise(forces))
     holds = bool(falls and all(math.isfinite(f) for f in forces))
     return Verdict(
         "the break-away force falls as the rate of the applied force rises",
@@ -249,9 +262,8 @@ class StickSlip:
 def stick_slip(run: Run) -> StickSlip:
     s = run.signals
     t, v, u = s["time"], s["velocity"], s["control"]
-    vs = friction_values(run)["vs"]
     late = t >= 0.5 * t[-1]
-    stuck = (np.abs(v) < STICK_SPEED * vs) & late
+    stuck = (np.abs(v) < STICK_SPEED) & late
     edges = np.diff(np.concatenate([[0], stuck.astype(np.int8), [0]]))
     starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
     dt = t[1] - t[0] if t.size > 1 else math.nan
@@ -283,7 +295,9 @@ def critical_velocity(
     return low, high
 
 
-def stick_slip_verdict(run: Run, bracket: tuple[float, float], checks: dict[float, bool]) -> Verdict:
+def stick_slip_verdict(
+    run: Run, bracket: tuple[float, float], checks: dict[float, bool]
+) -> Verdict:
     m = stick_slip(run)
     pull = float(getattr(run.scenario.controller, "velocity", math.nan))
     crit = math.sqrt(bracket[0] * bracket[1])
@@ -292,7 +306,7 @@ def stick_slip_verdict(run: Run, bracket: tuple[float, float], checks: dict[floa
     return Verdict(
         "a mass pulled through a spring sticks and slips, and slides steadily above a critical "
         "pull velocity",
-        f"stick phases (|v| < {STICK_SPEED:g} vs for ≥ {1e3 * STICK_TIME:g} ms) in the second "
+        f"stick phases (|v| < {1e3 * STICK_SPEED:g} mm/s for ≥ {1e3 * STICK_TIME:g} ms) in the second "
         f"half of the run at v_p = {pull:g} m/s, and a v_crit found by bisection with sticking "
         "below it and none above",
         f"{m.sticks} stick phases at {pull:g} m/s (period {m.period:.4g} s, break-away spring "
@@ -314,4 +328,4 @@ def step_overrides(integrator: str, step: float, sample_time: float) -> tuple[st
 
 def changes(values: Sequence[float]) -> list[float]:
     """|q(h/2) − q(h)| / |q(h/2)| for consecutive halvings of the step."""
-    return [abs(b - a) / abs(b) if b else math.nan for a, b in zip(values, values[1:], strict=False)]
+    return [abs(b - a) / abs(b) if b else math.nan for a, b in itertools.pairwise(values)]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -44,13 +45,17 @@ class Profile(Section):
                 raise ValueError(f"time {t1:g} s comes after {t0:g} s; the times must not decrease")
         return points
 
+    @cached_property
+    def table(self) -> np.ndarray:
+        """The points as an (n, 2) array (made once: a replayed record has one per sample)."""
+        return np.asarray(self.points, dtype=np.float64).reshape(-1, 2)
+
     def vector(self, duration: float) -> np.ndarray:
-        times = [t for t, _ in self.points]
-        values = [w for _, w in self.points]
+        table = self.table
         f1 = self.frequency if self.frequency_end is None else self.frequency_end
         sweep = duration if self.sweep is None else self.sweep
         tail = [self.amplitude, self.frequency, f1, sweep, self.phase]
-        return np.array([len(times), *times, *values, *tail], dtype=np.float64)
+        return np.concatenate([[len(table)], table[:, 0], table[:, 1], tail]).astype(np.float64)
 
 
 @njit(cache=True)
