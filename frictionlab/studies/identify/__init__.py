@@ -87,11 +87,11 @@ def identify(
             f"{curve_record.path}: a {curve_record.drive} run; the curve's segments need a "
             "held velocity (a velocity drive)"
         )
-    if presliding_record is not None:
+    if presliding_record is not None and mass is not None:
         values = {k: fitted.values[k] for k in ("sigma2", "fc", "fs", "vs")}
-        pre = presliding.fit_presliding(presliding_record, float(mass), values, substeps)
+        pre = presliding.fit_presliding(presliding_record, mass, values, substeps)
         if trials:
-            presliding.trials(presliding_record, float(mass), values, pre, trials, seed, substeps)
+            presliding.trials(presliding_record, mass, values, pre, trials, seed, substeps)
         result.presliding = pre
     return result
 
@@ -99,11 +99,11 @@ def identify(
 def plant_section(result: Identification) -> dict:
     """The scenario's `plant` section of the identified model: LuGre when σ0, σ1 were fitted,
     else the static Stribeck curve (docs/model.md §10)."""
-    values = result.values
-    if result.presliding is not None:
-        friction = {"kind": "lugre", **values}
-    else:
-        friction = {"kind": "stribeck", **{k: values[k] for k in ("sigma2", "fc", "fs", "vs")}}
-    if friction["fs"] < friction["fc"]:  # within the fit's error of a curve without a drop
-        friction["fs"] = friction["fc"]
-    return {"mass": result.mass, "friction": friction}
+    values = {k: float(v) for k, v in result.values.items()}
+    if result.presliding is None:
+        values = {k: values[k] for k in ("sigma2", "fc", "fs", "vs")}
+    values["fs"] = max(
+        values["fs"], values["fc"]
+    )  # within the fit's error of a curve without a drop
+    kind = "lugre" if result.presliding is not None else "stribeck"
+    return {"mass": result.mass, "friction": {"kind": kind, **values}}

@@ -67,7 +67,11 @@ def resample(found: list[Segment], result: Fit, count: int, seed: int) -> Fit:
     rng = np.random.Generator(np.random.PCG64(seed))
     samples = []
     for _ in range(count):
-        f = fitted + rng.choice(residual, residual.size, replace=True)
-        samples.append(fit(lambda p, f=f: steady_force(p, v) - f, PARAMETERS, result.values).values)
+        forces = fitted + rng.choice(residual, residual.size, replace=True)
+
+        def misfit(p: dict[str, float], forces: np.ndarray = forces) -> np.ndarray:
+            return steady_force(p, v) - forces
+
+        samples.append(fit(misfit, PARAMETERS, result.values).values)
     result.add_spread(samples, f"residual bootstrap over the segments, {count} refits")
     return result
