@@ -52,6 +52,7 @@ COMMANDS = {
     for name in (
         "compare",
         "estimate",
+        "identify",
         "plot",
         "report",
         "run",

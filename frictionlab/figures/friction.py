@@ -40,13 +40,21 @@ def panels(count: int, width: float = 4.2, height: float = 3.2) -> tuple[Figure,
 
 
 def validation_figure(
-    presliding: Series, lag: Series, breakaway: Series, stick: Series, paper_rates: tuple
+    presliding: Series,
+    lag: Series,
+    breakaway: Series,
+    stick: Series,
+    paper_rates: tuple,
+    reach: float | None = None,
 ) -> Figure:
-    """The four phenomena: presliding u against y [µm]; frictional lag F against v [mm/s];
-    break-away force against the force rate (the 1995 range shaded); stick-slip v(t)."""
+    """The four phenomena: presliding u against y [µm] (within ±`reach` [m] when given: a model
+    that slides leaves the panel); frictional lag F against v [mm/s]; break-away force against the
+    force rate (the 1995 range shaded); stick-slip v(t)."""
     fig, (a, b, c, d) = panels(4)
     for i, (label, (y, u)) in enumerate(presliding.items()):
         a.plot(1e6 * y, u, lw=0.9, color=colour(i), label=label)
+    if reach is not None:
+        a.set_xlim(-1e6 * reach, 1e6 * reach)
     _style(a, "presliding displacement", "y [µm]", "u [N]")
     for i, (label, (v, f)) in enumerate(lag.items()):
         b.plot(1e3 * v, f, lw=0.9, color=colour(i), label=label)

@@ -35,7 +35,7 @@ QUANTITY = {
     "presliding": "tangent stiffness",
     "frictional_lag": "loop area at 25 rad/s",
     "breakaway": "break-away force at 50 N/s",
-    "stick_slip": "break-away spring force",
+    "stick_slip": "peak sliding velocity in stick-slip",
 }
 PULL_BRACKET = (0.05, 1.0)  # [m/s] where v_crit is looked for
 PULL_CHECKS = (0.5, 1.5)  # × v_crit: sticks below, slides above
@@ -90,7 +90,7 @@ def step_study(ctx: Context) -> dict[str, dict[str, tuple[list[float], list[floa
         "presliding": lambda r: L.presliding(r).stiffness,
         "frictional_lag": lambda r: L.lag_loop(r, 25.0).area,
         "breakaway": L.breakaway_force,
-        "stick_slip": lambda r: L.stick_slip(r).break_force,
+        "stick_slip": lambda r: L.stick_slip(r).peak_velocity,
     }
     out: dict[str, dict[str, tuple[list[float], list[float]]]] = {}
     for key, (extra, steps, how) in STEP_STUDIES.items():
@@ -180,6 +180,7 @@ def section(ctx: Context) -> str:
             {k: s[2] for k, s in series.items()},
             {k: s[3] for k, s in series.items()},
             L.RATES,
+            reach=2.5 * lugre["presliding"][0].numbers["reach"],
         ),
     )
     pulls, crit = lugre["stick_slip"][2], lugre["stick_slip"][3]

@@ -25,6 +25,7 @@ module a notebook can use alone.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from frictionlab.base.errors import UserError
@@ -32,6 +33,7 @@ from frictionlab.store.force_records import ForceRecord
 from frictionlab.studies.identify import curve, presliding
 from frictionlab.studies.identify.fits import Fit
 from frictionlab.studies.identify.segments import LONGEST, Segment, find_segments
+from frictionlab.studies.statistics import LEVEL
 
 ORDER = ("sigma0", "sigma1", "sigma2", "fc", "fs", "vs")  # as the plant section writes them
 
@@ -107,3 +109,60 @@ def plant_section(result: Identification) -> dict:
     )  # within the fit's error of a curve without a drop
     kind = "lugre" if result.presliding is not None else "stribeck"
     return {"mass": result.mass, "friction": {"kind": kind, **values}}
+
+
+UNITS = {"sigma0": "N/m", "sigma1": "N s/m", "sigma2": "N s/m", "fc": "N", "fs": "N", "vs": "m/s"}
+
+
+def rows(result: Identification) -> list[dict]:
+    """One row per parameter: value, unit, Jacobian std, the refits' std and interval."""
+    out = []
+    for f in result.fits:
+        for name in ORDER:
+            if name not in f.values:
+                continue
+            low, high = f.interval.get(name, (float("nan"), float("nan")))
+            out.append(
+                {
+                    "parameter": name,
+                    "value": f.values[name],
+                    "unit": UNITS[name],
+                    "jacobian_std": f.jacobian_std[name],
+                    "std": f.spread.get(name, float("nan")),
+                    "low": low,
+                    "high": high,
+                    "method": f.method,
+                }
+            )
+    return sorted(out, key=lambda r: ORDER.index(r["parameter"]))
+
+
+def section_text(result: Identification, command: str = "") -> str:
+    """The plant section as YAML, each value with its uncertainty in a comment."""
+    section = plant_section(result)
+    spread = {r["parameter"]: r for r in rows(result)}
+    lines = [
+        "# Identified by frictionlab identify (docs/friction.md)"
+        + (f": {command}" if command else "")
+    ]
+    for f in result.fits:
+        if f.method:
+            lines.append(
+                f"# spread: {f.method}; ± is one std of the refits, [ ] their {LEVEL:.0%} interval"
+            )
+    lines += [
+        "plant:",
+        f"  mass: {section['mass']!r}",
+        "  friction:",
+        f"    kind: {section['friction']['kind']}",
+    ]
+    for name, value in section["friction"].items():
+        if name == "kind":
+            continue
+        r = spread[name]
+        note = f"[{UNITS[name]}]"
+        if math.isfinite(r["std"]):
+            note += f" ± {r['std']:.3g} [{r['low']:.6g}, {r['high']:.6g}]"
+        note += f"; Jacobian std {r['jacobian_std']:.3g}"
+        lines.append(f"    {name}: {value!r:<24} # {note}")
+    return "\n".join(lines) + "\n"
