@@ -35,6 +35,7 @@ from frictionlab.report import (
     estimators,
     findings,
     lugre1995,
+    mismatch,
     robust,
     sections,
 )
@@ -56,6 +57,7 @@ SECTIONS: list[Section] = [
     estimators.open_loop,
     encoder.section,
     lugre1995.section,
+    mismatch.section,
 ]
 
 
