@@ -1,4 +1,5 @@
-"""`frictionlab report`: regenerate the reproduction report (docs/reproduction.md) and its figures."""
+"""`frictionlab report`: regenerate the reproduction report (docs/reproduction.md) and its figures,
+or the friction report (docs/friction-report.md, --friction)."""
 
 from __future__ import annotations
 
@@ -54,11 +55,21 @@ def report(
             help="Worker processes of the sweeps and the comparison (default: CPUs).",
         ),
     ] = None,
+    friction: Annotated[
+        bool,
+        typer.Option(
+            "--friction",
+            help="Write the friction report instead (DIR/friction-report.md, figures in "
+            "DIR/img/friction/): the 1995 validation experiments on every friction model, the "
+            "step each needs, and the compensator on each plant model and under a wrong σ0.",
+        ),
+    ] = False,
     quiet: options.Quiet = False,
 ) -> None:
     """Run the paper's example, the claims' checks, the k × γ maps (300 s and 3000 s, noise-free
     and noisy), leakage and dead zone, and the estimator comparisons, and write the reproduction
-    report with its claim table and figures. Every number in it comes from this run."""
+    report with its claim table and figures (or, with --friction, the friction report). Every
+    number in it comes from this run."""
     result = build_report(
         out,
         configs=configs,
@@ -66,8 +77,10 @@ def report(
         seeds=seeds,
         workers=workers,
         notify=None if quiet else err,
+        friction=friction,
     )
+    images = out / ("img/friction" if friction else "img/reproduction")
     typer.echo(
-        f"wrote {result.path} and {len(result.figures)} figures in "
-        f"{out / 'img' / 'reproduction'}/ ({result.seconds:.1f} s)"
+        f"wrote {result.path} and {len(result.figures)} figures in {images}/ "
+        f"({result.seconds:.1f} s)"
     )

@@ -14,6 +14,11 @@ SECTIONS. The claims and the figures use the best gains of the noisy k × γ map
 frictionlab.report.maps), whichever section asks first; the maps, 300 s against 3000 s and the
 best gains are in frictionlab.report.findings, leakage and dead zone in frictionlab.report.robust.
 
+`build_report(out, friction=True)` (`frictionlab report --friction`) writes the second report,
+out/friction-report.md, from FRICTION_SECTIONS: the 1995 validation experiments on every friction
+model of the plant (frictionlab.report.lugre1995) and the compensator on each plant model and
+under a wrong σ0 (frictionlab.report.mismatch).
+
 Layer: under `cli` only; it may import the outputs (`figures`) and every layer below
 (docs/architecture.md).
 """
@@ -56,9 +61,14 @@ SECTIONS: list[Section] = [
     estimators.closed_loop,
     estimators.open_loop,
     encoder.section,
-    lugre1995.section,
-    mismatch.section,
 ]
+# The second report, docs/friction-report.md (`frictionlab report --friction`): the plant's
+# friction models on the 1995 validation experiments, and the compensator on each of them. Its
+# own: the stiff experiments need their whole horizons and small steps (a --duration would judge
+# a shortened experiment), and it compiles a kernel per model and drive (about 40).
+FRICTION_NAME = "friction-report.md"
+FRICTION_IMAGES = Path("img") / "friction"
+FRICTION_SECTIONS: list[Section] = [lugre1995.section, mismatch.section]
 
 
 @dataclass
@@ -71,10 +81,15 @@ class Report:
 
 
 def command_line(
-    out: Path, configs: Path, duration: float | None, seeds: int, workers: int | None
+    out: Path,
+    configs: Path,
+    duration: float | None,
+    seeds: int,
+    workers: int | None,
+    friction: bool = False,
 ) -> str:
     """The `frictionlab report` command that makes this report (defaults left out)."""
-    words = ["frictionlab", "report"]
+    words = ["frictionlab", "report", *(["--friction"] if friction else [])]
     if out != Path("docs"):
         words += ["--out", str(out)]
     if configs != Path("configs"):
@@ -99,11 +114,15 @@ def build_report(
     sections: list[Section] | None = None,
     variants_closed: tuple[str, ...] | None = None,
     variants_open: tuple[str, ...] | None = None,
+    friction: bool = False,
 ) -> Report:
     """Run everything the report needs and write out/reproduction.md and its figures in
-    out/img/reproduction/ (replacing the report's previous ones). `duration` shortens every
+    out/img/reproduction/ (replacing the report's previous ones); with `friction`, the friction
+    report out/friction-report.md and out/img/friction/ instead. `duration` shortens every
     scenario and signal (a test; the presets' 300 s otherwise). `sections` and the variant lists
     replace the report's own (a test of fewer runs)."""
+    name, images = (FRICTION_NAME, FRICTION_IMAGES) if friction else (NAME, IMAGES)
+    sections = sections or (FRICTION_SECTIONS if friction else None)
     out, configs = Path(out), Path(configs)
     if not configs.is_dir():
         raise UserError(
@@ -115,8 +134,8 @@ def build_report(
         raise UserError(f"--seeds must be >= 2 for a mean ± std (got {seeds})")
     if out.exists() and not out.is_dir():
         raise UserError(f"{out}: is a file; give the folder of the report")
-    check_writable(out / NAME, force=True, what="report")
-    check_writable(out / IMAGES / "x.png", force=True, what="figures")
+    check_writable(out / name, force=True, what="report")
+    check_writable(out / images / "x.png", force=True, what="figures")
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="frictionlab-report-") as scratch:
         ctx = Context(
@@ -126,6 +145,7 @@ def build_report(
             ctx.variants_closed = variants_closed
         if variants_open is not None:
             ctx.variants_open = variants_open
+        ctx.images = images
         ctx.check()
         parts, timings = [], {}
         for section in sections or SECTIONS:
@@ -136,11 +156,11 @@ def build_report(
                 time.perf_counter() - t0
             )
     seconds = time.perf_counter() - started
-    command = command_line(out, configs, duration, seeds, workers)
+    command = command_line(out, configs, duration, seeds, workers, friction)
     text = (
         "\n\n".join(
             [
-                _head(ctx, command, seconds),
+                (_friction_head if friction else _head)(ctx, command, seconds),
                 *parts,
                 _colophon(ctx, command, seconds, timings, versions()),
             ]
@@ -151,7 +171,7 @@ def build_report(
     def write(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8")
 
-    path = write_atomically(out / NAME, write, True, "report")
+    path = write_atomically(out / name, write, True, "report")
     return Report(path, ctx.figures, seconds, timings, text)
 
 
@@ -179,6 +199,29 @@ def _head(ctx: Context, command: str, seconds: float) -> str:
     )
 
 
+def _friction_head(ctx: Context, command: str, seconds: float) -> str:
+    horizon = (
+        "the presets' own horizons"
+        if ctx.duration is None
+        else f"every scenario shortened to at most {ctx.duration:g} s (a quick run: the "
+        "verdicts are of shortened experiments)"
+    )
+    return "\n\n".join(
+        [
+            "# The plant's friction: validation experiments and the compensator under mismatch",
+            "The friction models of frictionlab's plant ([docs/model.md](model.md) §10) on the "
+            "validation experiments of the LuGre model (Canudas de Wit, Olsson, Åström & "
+            "Lischinsky, IEEE TAC 40(3), 1995), and the compensator of Mitsunaga & Matsuo "
+            "(2008) on each of them; [friction.md](friction.md) describes the experiments, the "
+            "drives and identification.",
+            f"Made by {code_text(command)} in {seconds:.0f} s, over {horizon}. Every number and "
+            "figure below comes from that command, from the presets in "
+            f"{code_text(ctx.shown(ctx.configs))}; none is typed in. Do not edit this file: "
+            "run the command again (from the repository's root).",
+        ]
+    )
+
+
 def code_text(text: str) -> str:
     return f"`{text}`"
 
@@ -196,7 +239,7 @@ def _colophon(
             f"{sum(len(sw.table) for sw, _ in ctx.sweeps.values())} runs in "
             f"{len(ctx.sweeps)} sweeps and the closed-loop comparisons by `frictionlab.studies.compare` "
             "in worker processes; "
-            f"{len(ctx.figures)} figures in {code_text(IMAGES.as_posix() + '/')}.",
+            f"{len(ctx.figures)} figures in {code_text(ctx.images.as_posix() + '/')}.",
             f"Made with {tools}.",
         ]
     )

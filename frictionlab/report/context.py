@@ -58,6 +58,7 @@ class Context:
     # passes in: the maps are made from this context), and its (overrides, why) once asked
     choose_best: Callable[[Context], tuple[tuple[str, ...], str]] | None = None
     best: tuple[tuple[str, ...], str] | None = None
+    images: Path = IMAGES  # the figures' folder under `out` (the friction report: img/friction)
 
     @property
     def good(self) -> tuple[str, ...]:
@@ -212,7 +213,7 @@ class Context:
     def figure(self, name: str, fig) -> str:
         """Save `fig` as out/IMAGES/<name>.png (replacing the report's previous one); its path
         relative to the report, for a markdown image."""
-        path = self.out / IMAGES / f"{name}.png"
+        path = self.out / self.images / f"{name}.png"
         save_figure(fig, path, "png", force=True)
         self.figures.append(path)
-        return (IMAGES / f"{name}.png").as_posix()
+        return (self.images / f"{name}.png").as_posix()
