@@ -16,8 +16,9 @@ best gains are in frictionlab.report.findings, leakage and dead zone in friction
 
 `build_report(out, friction=True)` (`frictionlab report --friction`) writes the second report,
 out/friction-report.md, from FRICTION_SECTIONS: the 1995 validation experiments on every friction
-model of the plant (frictionlab.report.lugre1995) and the compensator on each plant model and
-under a wrong σ0 (frictionlab.report.mismatch).
+model of the plant (frictionlab.report.lugre1995), identification on its own simulated experiments
+(frictionlab.report.identification), and the compensator on each plant model and under a wrong σ0
+(frictionlab.report.mismatch).
 
 Layer: under `cli` only; it may import the outputs (`figures`) and every layer below
 (docs/architecture.md).
@@ -39,6 +40,7 @@ from frictionlab.report import (
     encoder,
     estimators,
     findings,
+    identification,
     lugre1995,
     mismatch,
     robust,
@@ -68,7 +70,7 @@ SECTIONS: list[Section] = [
 # a shortened experiment), and it compiles a kernel per model and drive (about 40).
 FRICTION_NAME = "friction-report.md"
 FRICTION_IMAGES = Path("img") / "friction"
-FRICTION_SECTIONS: list[Section] = [lugre1995.section, mismatch.section]
+FRICTION_SECTIONS: list[Section] = [lugre1995.section, identification.section, mismatch.section]
 
 
 @dataclass

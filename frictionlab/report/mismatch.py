@@ -30,6 +30,7 @@ import numpy as np
 
 from frictionlab.figures.friction import mismatch_figure
 from frictionlab.loop.run import Run
+from frictionlab.model.registry import FRICTIONS
 from frictionlab.report.context import Context
 from frictionlab.report.criteria import FOLLOWS
 from frictionlab.report.maps import reference_rms
@@ -62,7 +63,8 @@ def plant_vs(ctx: Context, preset: str, kind: str, factor: float) -> tuple[str, 
 
 def nominal(ctx: Context, preset: str, kind: str, factor: float = 1.0) -> str:
     """controller.nominal of the section's rule, σ0 × `factor`."""
-    eq = ctx.scenario(preset, *plant(ctx, preset, kind)).plant.friction.lugre_equivalent()
+    section = json.loads(plant(ctx, preset, kind)[0].split("=", 1)[1])
+    eq = FRICTIONS.get(kind).model_validate(section).lugre_equivalent()
     values = {k: PAPER[k] if eq[k] is None else float(eq[k] or 0.0) for k in ("sigma0", "sigma1")}
     values["sigma0"] *= factor
     return "controller.nominal=" + json.dumps(values)

@@ -109,3 +109,19 @@ def quantum(position: np.ndarray) -> float:
     steps = np.abs(np.diff(position))
     steps = steps[steps > 0]
     return float(steps.min()) if steps.size else 0.0
+
+
+def with_force_noise(record: ForceRecord, std: float, seed: int) -> ForceRecord:
+    """The record with white Gaussian noise of `std` [N] added to its force (a force sensor's),
+    drawn from numpy PCG64(`seed`)."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    noisy = record.force + std * rng.standard_normal(record.force.size)
+    return ForceRecord(
+        record.path,
+        record.time,
+        noisy,
+        record.position,
+        record.sample_time,
+        record.mass,
+        record.drive,
+    )
