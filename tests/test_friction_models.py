@@ -80,7 +80,9 @@ def test_constant_velocity_settles_on_the_steady_force(kind, ratio):
     # the slowest relaxation: the bristle's g/(σ0 |v|), a GMS element's break and then g/C
     tau = g / (SET_1995["sigma0"] * abs(v))
     if kind == "gms":
-        tau = 4 * SET_1995["fs"] / SET_1995["sigma0"] / abs(v) + g / (SET_1995["sigma0"] * SET_1995["vs"])
+        tau = 4 * SET_1995["fs"] / SET_1995["sigma0"] / abs(v) + g / (
+            SET_1995["sigma0"] * SET_1995["vs"]
+        )
     h = tau / 50
     forces, _ = ride(section, fns, [v] * 1500, h)
     expected = float(section.steady(v))
@@ -244,7 +246,9 @@ def test_static_model_has_no_state_and_is_its_law():
     for v in (-3e-3, -1e-6, 0.0, 2e-5, 5e-2):
         g = lugre.stribeck(p, v)
         expected = g * math.tanh(v / (SET_1995["vs"] / 100)) + SET_1995["sigma2"] * v
-        assert fns.force(p, v, 0.0, (), fns.rates(p, v, 0.0, ())) == pytest.approx(expected, rel=1e-15)
+        assert fns.force(p, v, 0.0, (), fns.rates(p, v, 0.0, ())) == pytest.approx(
+            expected, rel=1e-15
+        )
     assert math.isnan(fns.deflection(p, ()))
 
 
