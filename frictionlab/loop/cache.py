@@ -11,6 +11,7 @@ carry a hash of the sources they call in their names as well.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import sys
@@ -26,6 +27,21 @@ def cache_dir() -> Path:
         return Path(root)
     xdg = os.environ.get("XDG_CACHE_HOME")
     return (Path(xdg) if xdg else Path.home() / ".cache") / "frictionlab"
+
+
+CACHEDIR_TAG = "Signature: 8a477f597d28d172789f06886806bc55\n# frictionlab's compiled kernels\n"
+
+
+def mark_cache(folder: Path) -> None:
+    """Make `folder` and mark it as a cache: a `.gitignore` of `*` keeps it out of git and of the
+    tools that follow git's ignores (ruff, when the cache is set inside a checkout), and a
+    CACHEDIR.TAG (bford.org/cachedir) keeps it out of backups."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in ((".gitignore", "*\n"), ("CACHEDIR.TAG", CACHEDIR_TAG)):
+        marker = folder / name
+        if not marker.exists():
+            with contextlib.suppress(OSError):  # a read-only or shared cache: a courtesy
+                marker.write_text(text)
 
 
 def files_digest(files, label, salt: bytes = b"") -> str:

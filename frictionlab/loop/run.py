@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from frictionlab.base.errors import UserError
-from frictionlab.base.formatting import json_number
+from frictionlab.base.extras import require
+from frictionlab.base.formatting import json_number, sample_time
 from frictionlab.loop.metrics import notes
 from frictionlab.model.record import Layout, Signal
 from frictionlab.scenario.loading import scenario_from_text, scenario_text
@@ -101,7 +102,7 @@ class Run:
         """Status, divergence time, metrics, notes and path: what `--json` prints."""
         return {
             "status": self.status,
-            "diverged_at": json_number(self.diverged_at),
+            "diverged_at": json_number(sample_time(self.diverged_at)),
             "diverged_reason": self.diverged_reason or None,
             "samples": self.samples,
             "metrics": {k: json_number(v) for k, v in self.metrics.items()},
@@ -113,7 +114,7 @@ class Run:
         """The signals as an `xarray.Dataset` on the dimension `time` [s] (and each 2-D signal's
         axis, e.g. `basis`, the fuzzy centres of `weights`); units and descriptions in each
         variable's attrs; status, metrics and the scenario in the Dataset's attrs."""
-        import xarray as xr  # deferred: an optional extra, and 1 s to import
+        xr = require("xarray", "xarray")
 
         time = self.signals["time"]
         coords: dict[str, Any] = {"time": ("time", time, {"units": "s"})}

@@ -45,6 +45,7 @@ from frictionlab.report import (
     mismatch,
     robust,
     sections,
+    tuned,
 )
 from frictionlab.report.context import IMAGES, PRESETS, Context, Notify
 from frictionlab.report.maps import best_gains
@@ -61,6 +62,7 @@ SECTIONS: list[Section] = [
     findings.best,
     robust.section,
     estimators.closed_loop,
+    tuned.section,
     estimators.open_loop,
     encoder.section,
 ]

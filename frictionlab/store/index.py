@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from frictionlab.base.errors import UserError
-from frictionlab.base.formatting import flatten, jsonable
+from frictionlab.base.formatting import flatten, jsonable, sample_time
 from frictionlab.loop.metrics import UNITS
 from frictionlab.model.registry import ESTIMATORS
 from frictionlab.scenario.loading import load_yaml, read_own_yaml
@@ -35,6 +35,7 @@ class Entry:
     created: str = ""
     scenario: str = ""  # its name
     estimator: str = ""  # kind:key=value,… of the fields off the kind's defaults
+    noise: dict = field(default_factory=dict)  # the stored noise section (std [m], seed)
     status: str = ""
     diverged_at: float = math.nan
     metrics: dict[str, float] = field(default_factory=dict)
@@ -44,6 +45,7 @@ class Entry:
 
     def summary(self) -> dict:
         out = {k: v for k, v in vars(self).items() if k not in ("path", "data")}
+        out["diverged_at"] = sample_time(self.diverged_at)
         return jsonable(out)
 
 
@@ -92,6 +94,8 @@ def read_entry(path: Path, folder: Path) -> Entry:
     entry.created = str(run.attrs.get("created", ""))
     entry.scenario = str(entry.data.get("name", ""))
     entry.estimator = estimator_label(entry.data.get("estimator"))
+    noise = entry.data.get("noise")
+    entry.noise = noise if isinstance(noise, dict) else {}
     entry.status, entry.diverged_at = run.status, run.diverged_at
     entry.metrics, entry.wall_time = run.metrics, run.wall_time
     return entry
