@@ -41,6 +41,31 @@ def test_frictional_lag_widens_with_frequency_and_a_static_curve_has_none():
     assert max(abs(lp.area) for lp in flat) < 1e-6 * min(lp.area for lp in loops)
 
 
+class _Record:
+    def __init__(self, t, v, f):
+        self.signals = {"time": t, "velocity": v, "friction": f}
+
+
+def test_lag_loop_measures_an_ellipse_exactly():
+    """v = v0 + A sin θ, F = F0 + b cos θ: a clockwise ellipse in (v, F) for b > 0, its area
+    ∮F dv = π A b, F above on the way up by 2b at the mean velocity; a memoryless F(v) has no
+    area and no width; a loop run the other way (b < 0) fails the verdict."""
+    omega, a = 25.0, 1e-3
+    t = np.linspace(0.0, 2 * (2 * math.pi / omega), 40001)
+    theta = omega * t
+    v = 1.5e-3 + a * np.sin(theta)
+    for b in (0.01, 0.02):
+        loop = L.lag_loop(_Record(t, v, 1.2 + b * np.cos(theta)), omega)
+        assert loop.area == pytest.approx(math.pi * a * b, rel=1e-6)
+        assert loop.width == pytest.approx(2 * b, rel=1e-6)
+    memoryless = L.lag_loop(_Record(t, v, 1.0 + 0.5 * np.exp(-((v / 1e-3) ** 2))), omega)
+    assert abs(memoryless.area) < 1e-12 * memoryless.box and abs(memoryless.width) < 1e-9
+    wide = [L.lag_loop(_Record(t, v, 1.2 + b * np.cos(theta)), omega) for b in (0.01, 0.02)]
+    backwards = [L.lag_loop(_Record(t, v, 1.2 - b * np.cos(theta)), omega) for b in (0.01, 0.02)]
+    assert L.lag_verdict(wide).holds and not L.lag_verdict(backwards).holds
+    assert not L.lag_verdict([memoryless, memoryless]).holds
+
+
 def test_breakaway_force_falls_with_the_force_rate():
     forces = [L.breakaway_force(run("breakaway", *L.ramp_overrides(r))) for r in L.RATES]
     verdict = L.breakaway_verdict(L.RATES, forces)

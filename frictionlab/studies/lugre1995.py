@@ -10,11 +10,12 @@ Each experiment is a preset in configs/lugre-1995/ and a measure of its run:
   Holds when the stiffness is within STIFFNESS_TOL of σ0 and |y| stays below PRESLIDING × fs/σ0:
   a spring of stiffness σ0, not sliding.
 - `frictional_lag`: the contact moved at 1.5 + cos(ωt) mm/s. Over the last whole period, the
-  loop's area −∮F dv (the shoelace formula; > 0 when the loop in the (v, F) plane runs
+  loop's area ∮F dv (the shoelace formula; > 0 when the loop in the (v, F) plane runs
   clockwise, F above on the way up) and its width at the mean velocity
-  (F while accelerating − F while decelerating). Holds when the areas strictly increase over the
-  frequencies asked and every width is positive (F higher while the velocity rises: the friction
-  lags it).
+  (F while accelerating − F while decelerating, each interpolated at that velocity). Holds when
+  the areas strictly increase over the frequencies asked, each is more than LOOP of its bounding
+  box (a loop, not round-off) and every width is positive (F higher while the velocity rises:
+  the friction lags it).
 - `breakaway`: a force ramped at a rate γ on a mass at rest. The break-away force is the largest
   friction force before |v| first exceeds SLIDING = 10 vs (the force at which it slides). Holds when
   it strictly falls from each rate asked to the next.
@@ -54,6 +55,7 @@ VIRGIN = (0.02, 0.12)  # the force range of the stiffness fit [N]
 SLIDING = 0.01  # |v| > 10 vs = 10 mm/s: sliding [m/s]
 STICK_SPEED = 1e-4  # |v| < vs/10 = 0.1 mm/s: stuck [m/s]
 STICK_TIME = 0.02  # [s] a stick phase lasts at least this long
+LOOP = 1e-6  # a lag loop's area over its bounding box's: above a memoryless curve's (< 1e-9)
 OMEGAS = (1.0, 10.0, 25.0)  # [rad/s], the frequencies of the 1995 figure
 RATES = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # [N/s], the range of the 1995 figure
 WIDE_RATES = (0.1, 0.3, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0, 1000.0)
@@ -163,10 +165,11 @@ def lag_overrides(omega: float) -> tuple[str, ...]:
 @dataclass
 class Loop:
     omega: float
-    area: float  # −∮ F dv over the last period [N m/s], > 0 clockwise in (v, F)
+    area: float  # ∮ F dv over the last period [N m/s], > 0 clockwise in (v, F)
     width: float  # F(accelerating) − F(decelerating) at the mean velocity [N]
     velocity: np.ndarray  # the last period
     force: np.ndarray
+    box: float = math.nan  # (max F − min F)(max v − min v) over the period [N m/s]
 
 
 def lag_loop(run: Run, omega: float) -> Loop:
@@ -177,26 +180,37 @@ def lag_loop(run: Run, omega: float) -> Loop:
     vv, ff = v[last], f[last]
     area = 0.5 * float(np.sum(vv * np.roll(ff, -1) - np.roll(vv, -1) * ff))
     mean = 0.5 * (vv.max() + vv.min())
-    dv = np.gradient(vv)
-    rising, falling = dv > 0, dv < 0
-    width = math.nan
-    if rising.any() and falling.any():
-        up = ff[rising][np.argmin(np.abs(vv[rising] - mean))]
-        down = ff[falling][np.argmin(np.abs(vv[falling] - mean))]
-        width = float(up - down)
-    return Loop(omega, -area, width, vv, ff)
+    box = float((ff.max() - ff.min()) * (vv.max() - vv.min()))
+    return Loop(omega, -area, crossing(vv, ff, mean, 1) - crossing(vv, ff, mean, -1), vv, ff, box)
+
+
+def crossing(v: np.ndarray, f: np.ndarray, level: float, direction: int) -> float:
+    """F where v first crosses `level` rising (direction 1) or falling (−1), interpolated
+    linearly between the two samples around it (the nearest sample's F would carry the curve's
+    slope times a sample's change of v: a width even for a memoryless curve). NaN if it does
+    not."""
+    d = direction * (v - level)
+    i = np.nonzero((d[:-1] < 0) & (d[1:] >= 0))[0]
+    if i.size == 0:
+        return math.nan
+    j = int(i[0])
+    w = (level - v[j]) / (v[j + 1] - v[j])
+    return float(f[j] + w * (f[j + 1] - f[j]))
 
 
 def lag_verdict(loops: Sequence[Loop]) -> Verdict:
     areas = [lp.area for lp in loops]
     widths = [lp.width for lp in loops]
     widening = all(b > a for a, b in itertools.pairwise(areas))
-    holds = bool(widening and all(w > 0 for w in widths))
+    # a loop, not round-off: its area a fraction LOOP of its bounding box
+    loops_open = all(lp.area > LOOP * lp.box for lp in loops)
+    holds = bool(widening and loops_open and all(w > 0 for w in widths))
     return Verdict(
         "the friction force lags the velocity: a hysteresis loop that widens with the frequency",
         "the loop's area ∮F dv strictly increases over ω = "
         + ", ".join(f"{lp.omega:g}" for lp in loops)
-        + " rad/s, and F is higher while the velocity rises than while it falls",
+        + f" rad/s, each encloses more than {LOOP:g} of its (v, F) bounding box, and F is "
+        "higher while the velocity rises than while it falls",
         "areas "
         + ", ".join(f"{a:.3g}" for a in areas)
         + " N m/s; widths at the mean velocity "
