@@ -242,6 +242,30 @@ def section(ctx: Context) -> str:
 
     wide = lugre["breakaway"][1]
     rising = [r for r in L.WIDE_RATES if r > max(L.RATES)]
+    top = wide[max(L.RATES)]
+    beyond = [wide[r] for r in rising]
+    if all(f > top for f in beyond):
+        trend = (
+            "Beyond the 1995 range of force rates the break-away force rises again (the mass's "
+            "inertia and the σ1 z' term take over once the presliding velocity γ/σ0 nears vs): "
+        )
+    elif all(f < top for f in beyond):
+        trend = "Beyond the 1995 range of force rates the break-away force keeps falling: "
+    else:
+        trend = "Beyond the 1995 range of force rates the break-away force is not monotone: "
+    # the plant vector's head [M, σ0, σ1, σ2, fc, fs, vs] (frictionlab.model.component.Friction)
+    _, sigma0, _, _, fc, fs, vs = ctx.scenario(L.PRESETS["stick_slip"]).plant.friction.vector(1.0)[
+        :7
+    ]
+    lag_drive = ctx.scenario(L.PRESETS["frictional_lag"]).controller.model_dump()
+    lag_top = abs(lag_drive["points"][0][1]) + abs(lag_drive["amplitude"])  # [m/s]
+    peak = L.stick_slip(lugre["stick_slip"][1]).peak_velocity  # [m/s]
+
+    def relaxation(v: float) -> float:
+        """λ = σ0 |v| / g(v) [1/s], the bristle's relaxation rate sliding at v."""
+        return sigma0 * abs(v) / (fc + (fs - fc) * math.exp(-((v / vs) ** 2)))
+
+    lam = relaxation(peak)
     parts = [
         "## The plant's friction: the LuGre validation experiments",
         "Canudas de Wit, Olsson, Åström & Lischinsky (IEEE TAC 40(3), 1995) chose the LuGre model for "
@@ -259,10 +283,9 @@ def section(ctx: Context) -> str:
         ),
         f"![the four phenomena on the LuGre plant]({fig1})",
         (
-            "Beyond the 1995 range of force rates the break-away force turns: "
+            trend
             + ", ".join(f"{num(wide[r], 4)} N at {r:g} N/s" for r in rising)
-            + " (the mass's inertia and the σ1 z' term take over once the presliding velocity "
-            "γ/σ0 nears vs); below it, "
+            + f" (against {num(top, 4)} N at {max(L.RATES):g} N/s); below that range, "
             + ", ".join(
                 f"{num(wide[r], 4)} N at {r:g} N/s" for r in L.WIDE_RATES if r < min(L.RATES)
             )
@@ -295,10 +318,12 @@ def section(ctx: Context) -> str:
         parts.append(f"![stick phases against the pull velocity, LuGre]({fig3})")
     parts += [
         "### Integrator and step",
-        "The 1995 stiffness σ0 = 1e5 N/m makes the bristle relax at σ0|v|/g(v): 1.7e2 1/s at "
-        "the lag experiment's 2.5 mm/s, about 4e4 1/s at the stick-slip's peak speed "
-        "(0.37 m/s), so an explicit step must stay below about 2/λ = 5e-5 s (Euler, Heun) or "
-        "2.8/λ = 7e-5 s (RK4) once the mass slides. Each experiment's quantity at halved steps, "
+        f"The 1995 stiffness σ0 = {sigma0:g} N/m makes the bristle relax at "
+        f"λ = σ0|v|/g(v): {relaxation(lag_top):.2g} 1/s at the lag experiment's "
+        f"{1e3 * lag_top:g} mm/s, {lam:.2g} 1/s at the stick-slip's peak speed "
+        f"({num(peak, 3)} m/s, measured), so an explicit step must stay below 2/λ = "
+        f"{2 / lam:.2g} s (Euler, Heun) or 2.785/λ = {2.785 / lam:.2g} s (RK4) once the mass "
+        "slides. Each experiment's quantity at halved steps, "
         "per integrator (the step is the plant's h = Ts/substeps at the preset's Ts; for the force "
         f"ramp Ts = h itself, the force held over it). A step is converged from the largest h on "
         f"which every further halving changes the quantity by less than {CONVERGED:g}; the "

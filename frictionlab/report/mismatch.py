@@ -119,6 +119,8 @@ def verdicts(c: Interval, p: Interval, bound: float) -> tuple[str, str]:
 
 def section(ctx: Context) -> str:
     cols = columns()
+    free = ctx.scenario(PRESETS[False])
+    window = f"[{free.metrics.steady_after:g}, {free.simulation.duration:g}] s"
     parts = [
         "## When the plant is not the compensator's LuGre",
         "The paper's compensator assumes LuGre with known σ0, σ1, σ2. Here it runs the paper's "
@@ -127,7 +129,7 @@ def section(ctx: Context) -> str:
         "model's LuGre equivalent (the rule of `controller.nominal`; the paper's σ0 = 5 N/m, "
         "σ1 = 2√5 N s/m where the model has none), then with that σ0 multiplied (a wrong σ0) "
         "and with the plant's vs changed (vs is not a value the compensator assumes: it learns "
-        f"α(v)). {METRIC} [m] over [100, 300] s; a cell *tracks* when it does not diverge and "
+        f"α(v)). {METRIC} [m] over {window}; a cell *tracks* when it does not diverge and "
         f"its error is ≤ {FOLLOWS:.0%} of rms(y_d) (the claim table's criterion), and *helps* "
         "when its error is below PD's with the same gains on the same plant; a mismatch "
         "*breaks* the compensator where it does not track or does not help (frictionlab."
@@ -170,9 +172,11 @@ def section(ctx: Context) -> str:
             pdm = pd[(kind, "matched")]
             row.append(num(pdm.value) if pdm.n == 1 else pdm.text(".3g"))
             body.append(row)
+        est = sc.estimator.model_dump()
+        gains = ", ".join(f"{k} = {est[k]:g}" for k in ("k", "gamma") if k in est)
         what = (
-            f"noisy ({code(ctx.shown(ctx.preset(preset)))}: the adaptive filter k = 100, γ = 1000, "
-            f"noise 0.01 m, {ctx.seeds} seeds: mean [95 % t interval])"
+            f"noisy ({code(ctx.shown(ctx.preset(preset)))}: the {est['kind']} filter {gains}, "
+            f"noise std {sc.noise.std:g} m, {ctx.seeds} seeds: mean [95 % t interval])"
             if noisy
             else f"noise-free, the true velocity ({code(ctx.shown(ctx.preset(preset)))})"
         )
