@@ -3,7 +3,7 @@
 # (below fc: the mass stays in presliding) from 1 to 100 Hz over 2 s on the mass at rest, through
 # the bristle's resonance √(σ0/M)/2π = 50 Hz; the applied force and the measured position at
 # 10 kHz are the record. The amplitude must move the bristle by many encoder steps: with a 1 µm
-# encoder 0.1 N (2 µm) gives σ0, σ1 to a few per cent, 1 N to 0.1 % (docs/friction.md).
+# encoder, docs/friction-report.md ("What the presliding experiment needs") measures 0.1 … 1 N.
 name: identify-presliding-chirp
 description: a force chirp in presliding for σ0 and σ1 (frictionlab identify)
 plant:

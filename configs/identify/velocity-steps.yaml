@@ -3,8 +3,8 @@
 # velocities, 0.1 … 300 mm/s, alternating in sign, each held for 1 mm of travel or 1 s, whichever
 # is longer; the friction force (`control`, what the velocity drive applies) and the measured
 # position at 1 kHz are the record. The speeds sample the Stribeck drop below a few vs and the
-# viscous slope above: without those below 5 vs fs and vs are lost, without those above 3 vs σ2
-# (docs/friction.md). The 1995 parameter set; any plant with --set plant.friction=….
+# viscous slope above: without the speeds below a few vs, fs and vs are not determined; without
+# those well above it, σ2 is not. The 1995 parameter set; any plant with --set plant.friction=….
 name: identify-velocity-steps
 description: constant-velocity segments for the Stribeck curve (frictionlab identify)
 plant:

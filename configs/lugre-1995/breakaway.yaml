@@ -24,7 +24,7 @@ simulation:
   duration: 0.5                  # [s]: the mass slides from about 0.13 s on
   sample_time: 1.0e-5            # the force steps 0.1 mN per sample
   integrator: rk4
-  substeps: 1                    # h = 10 µs (docs/friction.md: converged)
+  substeps: 1                    # h = 10 µs (docs/friction-report.md: the step study)
 output:
   every: 1
 metrics:

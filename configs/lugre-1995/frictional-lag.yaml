@@ -29,7 +29,7 @@ simulation:
   duration: 32.0                 # [s]: five periods at ω = 1 rad/s
   sample_time: 0.0001            # v held over 0.1 ms
   integrator: rk4
-  substeps: 1                    # h = 0.1 ms (docs/friction.md: converged)
+  substeps: 1                    # h = 0.1 ms (docs/friction-report.md: the step study)
 output:
   every: 1
 metrics:

@@ -4,7 +4,7 @@
 # stiffness σ0, and the displacement is hysteretic. The force as that paper's text is read in a
 # public reconstruction of it: ramped up to 1.425 N (0.95 fs), held, ramped down to −1.425 N,
 # held, ramped up again (the rate, 0.1425 N/s, and the hold times are that reconstruction's
-# choice). docs/friction.md: the verdict's criteria, the step (RK4 at 0.1 ms, converged).
+# choice). docs/friction.md: the verdict's criterion; docs/friction-report.md: the step study.
 name: lugre-1995-presliding
 description: presliding displacement of a unit mass under a force below break-away (LuGre 1995)
 plant:
@@ -26,7 +26,7 @@ simulation:
   duration: 65.0                 # [s]
   sample_time: 0.001             # the force is held over 1 ms: 0.14 mN steps
   integrator: rk4
-  substeps: 10                   # h = 0.1 ms (docs/friction.md: converged)
+  substeps: 10                   # h = 0.1 ms (docs/friction-report.md: the step study)
 output:
   every: 1
 metrics:

@@ -4,9 +4,9 @@
 
 k_s [N/m] the spring's stiffness, v_p [m/s] the pull velocity, x_0 [m] the far end at t = 0 (the
 spring's free length taken out). The spring force is sampled at t_k from the measured position
-and held over the sample (so with no sensor chain and no noise it acts on y itself); with a small
-sample time against the motion's time scales the hold is immaterial (docs/friction.md measures
-it). The stick-slip experiment of Canudas de Wit et al. (1995) is this drive with k_s = 2 N/m,
+and held over the sample (so with no sensor chain and no noise it acts on y itself): a
+zero-order hold, which lags the spring by half a sample on average, so the sample time must be
+small against the motion's time scales. The stick-slip experiment of Canudas de Wit et al. (1995) is this drive with k_s = 2 N/m,
 v_p = 0.1 m/s on a 1 kg mass (configs/lugre-1995/stick-slip.yaml).
 """
 

@@ -17,7 +17,7 @@ Two experiments, as the presets configs/identify/*.yaml run them on a simulated 
 The mass is known (given, or the record's results file says it). The uncertainty of each value
 is the spread of refits: on the curve's residuals resampled (the segments are independent), and
 on re-simulated presliding experiments (its residuals are not); the Jacobian std is given beside
-it, and it understates σ0, σ1 (measured, docs/friction.md). A package of its own in `studies`:
+it, and it understates σ0, σ1 (measured, docs/friction-report.md). A package of its own in `studies`:
 it runs simulations (the presliding fit replays the record through the compiled loop), and its
 parts — the segments, the curve, the output-error fit, the least squares — are each a small
 module a notebook can use alone.
