@@ -14,6 +14,8 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from frictionlab.store.index import estimator_defaults
+
 # A fixed layout, in inches: matplotlib's constrained layout would measure every label of every
 # panel at each save (1.5 s of a 2 s figure of 16 panels); these margins hold the labels we draw.
 COLUMN_WIDTH = 6.4  # one run's column
@@ -195,14 +197,17 @@ def number(x: float) -> str:
 
 def estimator_label(section: dict) -> str:
     """`kind (key = value, …)` of an estimator section: its scalar fields that are set (not 0,
-    null or false), e.g. `adaptive (k = 1, gamma = 0.5)`; nested sections (initial values) are
+    null or false), e.g. `adaptive (k = 1, gamma = 0.5)`, and its choices (text fields) that are
+    not the kind's default (`discretisation = exact`); nested sections (initial values) are
     left out."""
     kind = str(section.get("kind", "?"))
+    defaults = estimator_defaults(kind)
     fields = [
         f"{key} = {number(value)}"
         for key, value in section.items()
         if key != "kind"
         and not isinstance(value, (dict, list))
         and value not in (None, False, 0, 0.0, "")
+        and not (isinstance(value, str) and defaults.get(key) == value)
     ]
     return f"{kind} ({', '.join(fields)})" if fields else kind

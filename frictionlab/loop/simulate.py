@@ -111,6 +111,19 @@ def record_matrix(rows: int, width: int) -> np.ndarray:
     return np.full((max(rows, 2), width), np.nan, order="F")
 
 
+def linear_algebra(scenario: Scenario, err: ImportError) -> str:
+    """The line for a kernel that did not compile for want of scipy.linalg (numba runs np.dot,
+    @ and np.linalg through it: frictionlab.loop.blas_probe), or `err` itself if it is another."""
+    if "linear algebra" not in str(err):
+        raise err
+    return (
+        f"the kernel of estimator {scenario.estimator.kind_key}, controller "
+        f"{scenario.controller.kind_key}, reference {scenario.reference.kind_key}: a block uses "
+        f"numpy's linear algebra (np.dot, @, np.linalg), which numba needs scipy.linalg for, and "
+        f"it cannot be imported here ({err})"
+    )
+
+
 class Loop:
     """A scenario's compiled loop and its state between calls: samples `done`, `status`, the
     accumulators, and `seconds` spent in the kernel."""
@@ -166,7 +179,10 @@ class Loop:
         """Samples done … stop−1 (fewer if the run diverges), their kept rows r into rec[r − row0]."""
         if not self.loaded:  # load the compiled code now, so that `seconds` is the loop's alone
             warm = time.perf_counter()
-            self.kernel(0, 0, row0, *self.head, self.noise.zeros, *self.state, rec, self.acc)
+            try:
+                self.kernel(0, 0, row0, *self.head, self.noise.zeros, *self.state, rec, self.acc)
+            except ImportError as err:  # a block's np.dot or np.linalg, without scipy.linalg
+                raise UserError(linear_algebra(self.scenario, err)) from None
             self.loaded = True
             if self.first_use:  # and compiling it, or loading it from numba's cache
                 seconds = self.loading + time.perf_counter() - warm
@@ -197,7 +213,7 @@ class Loop:
         run.finish(
             kernel.STATUS[self.status],
             done,
-            ((done - 1) * ts + ts) if self.status else math.nan,
+            diverged_at(self.status, done, ts),
             from_accumulators(self.acc, done, ts, self.x),
             self.seconds,
         )
@@ -215,6 +231,12 @@ class Loop:
                 metrics=run.metrics,
                 wall_time=run.wall_time,
             )
+
+
+def diverged_at(status: int, done: int, ts: float) -> float:
+    """When a run that stopped with `status` after `done` samples diverged: t_k + Ts of its last
+    sample k = done − 1 (docs/simulation.md step 7); NaN for a run that did not."""
+    return ((done - 1) * ts + ts) if status else math.nan
 
 
 def record_bytes(scenario: Scenario) -> int:

@@ -39,18 +39,22 @@ from pathlib import Path
 from frictionlab.base import interrupt
 from frictionlab.base.errors import UserError
 from frictionlab.report import (
+    approximation,
     claims,
     encoder,
     estimators,
+    fast,
     findings,
     identification,
     lugre1995,
+    lyapunov,
     mismatch,
+    noise,
     robust,
     sections,
     tuned,
 )
-from frictionlab.report.context import IMAGES, PRESETS, Context, Notify
+from frictionlab.report.context import IMAGES, PRESETS, SEEDS, Context, Notify
 from frictionlab.report.maps import best_gains
 from frictionlab.store.claims import gone, me
 from frictionlab.store.files import check_writable, write_atomically
@@ -61,9 +65,14 @@ Section = Callable[[Context], str]
 SECTIONS: list[Section] = [
     claims.section,
     sections.figures,
+    lyapunov.section,
     findings.gain_maps,
+    findings.discretisation,
     findings.horizons,
     findings.best,
+    fast.section,
+    approximation.section,
+    noise.section,
     robust.section,
     estimators.closed_loop,
     tuned.section,
@@ -104,7 +113,7 @@ def command_line(
         words += ["--configs", str(configs)]
     if duration is not None:
         words += ["--duration", f"{duration:g}"]
-    if seeds != 5:
+    if seeds != SEEDS:
         words += ["--seeds", str(seeds)]
     if workers is not None:
         words += ["--workers", str(workers)]
@@ -116,19 +125,23 @@ def build_report(
     *,
     configs: str | Path = "configs",
     duration: float | None = None,
-    seeds: int = 5,
+    seeds: int = SEEDS,
     workers: int | None = None,
     notify: Notify | None = None,
     sections: list[Section] | None = None,
     variants_closed: tuple[str, ...] | None = None,
     variants_open: tuple[str, ...] | None = None,
     friction: bool = False,
+    keep: str | Path | None = None,
 ) -> Report:
     """Run everything the report needs and write out/reproduction.md and its figures in
     out/img/reproduction/ (replacing the report's previous ones); with `friction`, the friction
     report out/friction-report.md and out/img/friction/ instead. `duration` shortens every
     scenario and signal (a test; the presets' 300 s otherwise). `sections` and the variant lists
-    replace the report's own (a test of fewer runs)."""
+    replace the report's own (a test of fewer runs). `keep`: a folder for the report's own runs,
+    kept when it ends (a temporary one otherwise): a report interrupted or re-made with the same
+    folder resumes its sweeps and tuning studies (each resumed only by its own: same scenario,
+    grid, seeds) and re-runs the rest."""
     name, images = (FRICTION_NAME, FRICTION_IMAGES) if friction else (NAME, IMAGES)
     sections = sections or (FRICTION_SECTIONS if friction else None)
     out, configs = Path(out), Path(configs)
@@ -139,16 +152,20 @@ def build_report(
     if duration is not None and not 0 < duration <= 1e6:
         raise UserError(f"--duration must be > 0 and <= 1e6 s (got {duration:g})")
     if seeds < 2:
-        raise UserError(f"--seeds must be >= 2 for a mean ± std (got {seeds})")
+        raise UserError(f"--seeds must be >= 2 for an interval (got {seeds})")
     if out.exists() and not out.is_dir():
         raise UserError(f"{out}: is a file; give the folder of the report")
     check_writable(out / name, force=True, what="report")
     check_writable(out / images / "x.png", force=True, what="figures")
     started = time.perf_counter()
-    with scratch_folder() as scratch:
+    if keep is not None:
+        Path(keep).mkdir(parents=True, exist_ok=True)
+    place = contextlib.nullcontext(Path(keep)) if keep is not None else scratch_folder()
+    with place as scratch:
         ctx = Context(
             configs, out, Path(scratch), duration, seeds, workers, notify, choose_best=best_gains
         )
+        ctx.kept = keep is not None
         if variants_closed is not None:
             ctx.variants_closed = variants_closed
         if variants_open is not None:

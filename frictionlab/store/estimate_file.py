@@ -25,6 +25,7 @@ from frictionlab.scenario.variants import parse_variant
 from frictionlab.store.contract import Budget, Node, check_size, rows_of, shown, walk_chunks
 from frictionlab.store.hdf5 import read_hdf5, write_hdf5
 from frictionlab.store.provenance import stamp
+from frictionlab.store.results_writer import filters
 
 FORMAT, FORMAT_VERSION = "frictionlab-estimate", 1
 
@@ -57,7 +58,7 @@ def _write(f, result: Estimation) -> None:
             "notes": json.dumps(result.notes),
         }
     )
-    opts = {"compression": "gzip", "shuffle": True}
+    opts = filters("gzip")
     time = f.create_dataset("time", data=s.time, **opts)
     time.attrs.update({"units": "s", "description": "sample time t_k of the source"})
     time.make_scale("time")

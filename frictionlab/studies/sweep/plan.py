@@ -14,13 +14,14 @@ the value that caused it; then every combination, for the errors only a combinat
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from frictionlab.base.errors import UserError
 from frictionlab.loop.kernel import Blocks
+from frictionlab.loop.lanes import batch_key, unbatched
 from frictionlab.loop.simulate import kernel_key
 from frictionlab.scenario.loading import (
     apply_override,
@@ -31,7 +32,13 @@ from frictionlab.scenario.loading import (
 )
 from frictionlab.scenario.model import Scenario
 from frictionlab.scenario.variants import Variant
-from frictionlab.studies.sweep.grid import Axis, check_axes, combinations, yaml_text
+from frictionlab.studies.sweep.grid import (
+    Axis,
+    check_axes,
+    combinations,
+    perturbation,
+    yaml_text,
+)
 
 MAX_SEEDS = 10_000
 
@@ -58,6 +65,8 @@ class Plan:
     combos: list[tuple[int, ...]] = field(default_factory=list)
     rows: list[PlannedRow] = field(default_factory=list)
     kernels: dict[Blocks, Scenario] = field(default_factory=dict)
+    batch_keys: list[Hashable | None] = field(default_factory=list)  # per point (loop.lanes)
+    unbatched: dict[Blocks, str] = field(default_factory=dict)  # kernel → why not in batches
     _data: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -101,6 +110,15 @@ class Plan:
     def scenario(self, row: PlannedRow) -> Scenario:
         return validate(self.row_data(row), f"point {row.point}")
 
+    def batch_key(self, row: PlannedRow) -> Hashable | None:
+        """What the rows that may run in one batch of the batched kernel share (its point's
+        `batch_key` and its seed), or None for a row that runs alone: its signals are kept, or
+        its blocks have no lane forms (frictionlab.loop.batched)."""
+        key = self.batch_keys[row.point] if self.batch_keys else None
+        if key is None or row.results is not None:
+            return None
+        return key, row.seed
+
 
 def _copy(data: Any) -> Any:
     """A deep copy of plain data (dicts, lists, scalars): 10x faster than copy.deepcopy."""
@@ -116,6 +134,11 @@ def apply(data: dict, axis: Axis, value: Any) -> None:
     replaces the section); an error names the grid and the value."""
     if isinstance(value, Variant):
         data["estimator"] = value.section()
+        return
+    if axis.is_perturbation:  # after the other axes (it is the last): their values × (1 + value)
+        for path in axis.perturbs:
+            keys = tuple(path.split("."))
+            set_path(data, keys, get_path(data, keys) * (1.0 + value), axis.where(value))
         return
     keys = tuple(axis.path.split("."))
     try:
@@ -137,6 +160,29 @@ def _kind_sections() -> frozenset[str]:
     return frozenset(kind_sections())
 
 
+def get_path(data: dict, keys: tuple[str, ...]) -> Any:
+    """The value at `keys` in nested `data` (KeyError where there is none)."""
+    for key in keys:
+        data = data[key]
+    return data
+
+
+def perturbed_paths(base: dict, axes: Sequence[Axis]) -> list[str]:
+    """The grid axes --perturb multiplies: numeric ones whose value in the base scenario is a real
+    number (not a count such as substeps, nor a seed, nor a value the base does not have)."""
+    out = []
+    for axis in axes:
+        if axis.is_estimator or axis.is_perturbation or not axis.numeric:
+            continue
+        try:
+            value = get_path(base, tuple(axis.path.split(".")))
+        except (KeyError, TypeError):
+            continue
+        if isinstance(value, float):
+            out.append(axis.path)
+    return out
+
+
 def build(
     base: Scenario,
     axes: Sequence[Axis],
@@ -145,11 +191,15 @@ def build(
     seeds: int = 1,
     keep: str | Path | None = None,
     file_name=None,
+    perturb: float | None = None,
 ) -> Plan:
     """Validate every value and point and lay out the rows; errors before anything runs.
 
     `keep`: a folder for one results file per run, named by `file_name(plan, row)` (default
-    `<name>-<slug of each value>[-seed<N>].h5`)."""
+    `<name>-<slug of each value>[-seed<N>].h5`). `perturb`: REL of --perturb, the last axis
+    (grid.perturbation), over the real-valued grid axes."""
+    if perturb is not None:
+        axes = [*axes, perturbation(perturb, perturbed_paths(base.to_dict(), axes))]
     if seeds < 1:
         raise UserError(f"--seeds must be >= 1 (got {seeds})")
     if seeds > MAX_SEEDS:
@@ -173,6 +223,9 @@ def build(
         labels = ", ".join(f"{k}={v}" for k, v in plan.labels(point).items())
         sc = validate(plan.point_data(point), f"--grid point {labels}")
         plan.kernels.setdefault(_kernel(sc), sc)
+        plan.batch_keys.append(batch_key(sc))
+        if plan.batch_keys[-1] is None and _kernel(sc) not in plan.unbatched:
+            plan.unbatched[_kernel(sc)] = unbatched(sc) or ""
         point_seeds: list[int | None] = (
             [sc.noise.seed + i for i in range(seeds)] if sc.noise.active else [None]
         )

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from frictionlab.loop.batched import LANES
 from frictionlab.scenario.model import Scenario
 from frictionlab.store.files import check_writable, stamped_path
 from frictionlab.studies.sweep.engine import OnOutcome, execute, make_executor
@@ -46,10 +47,12 @@ def run_sweep(
     executor: str = "local",
     scheduler: str | None = None,
     force: bool = False,
+    perturb: float | None = None,
     notify=None,
     on_start: Callable[[Plan, int, int], None] | None = None,
     on_outcome: OnOutcome | None = None,
     command: str = "",
+    lanes: int = LANES,
 ) -> Sweep:
     """Run `scenario` at every point of `grids` (`PATH=VALUES` strings or Axes; their product,
     or paired with `zip_`) and seed; record every run in the sweep file `out` (default
@@ -60,10 +63,13 @@ def run_sweep(
     the new points run. One of another scenario or axes, or holding runs this grid leaves out, is
     refused unless `force`, which starts over. `keep`: a folder for one results
     file per run. `on_start(plan, done, diverged)` is called once the plan is checked (`done`: runs
-    already in the file, `diverged`: how many of them diverged), `on_outcome(row, outcome)` as each run finishes. A Ctrl-C raises SweepInterrupted
-    once the file holds every run finished before it."""
+    already in the file, `diverged`: how many of them diverged), `on_outcome(row, outcome)` as each
+    run finishes. A Ctrl-C raises SweepInterrupted once the file holds every run finished before
+    it. `perturb`: REL of --perturb (the axis `perturb`: each point as it is and with its
+    real-valued grid values × (1 ± REL)). `lanes`: the most points of a batch of the batched
+    kernel (frictionlab.studies.sweep.engine); 0 runs every point alone."""
     axes = [g if isinstance(g, Axis) else parse_grid(g) for g in grids]
-    plan = build(scenario, axes, zip_=zip_, seeds=seeds, keep=keep)
+    plan = build(scenario, axes, zip_=zip_, seeds=seeds, keep=keep, perturb=perturb)
     path = Path(out) if out is not None else default_path(scenario.name)
     store = SweepFile.open(path, plan, force, command)  # claimed until the end: one writer
     try:
@@ -95,6 +101,7 @@ def run_sweep(
                 force_files=replace,
                 on_outcome=on_outcome,
                 notify=notify,
+                lanes=lanes,
             )
         except KeyboardInterrupt:
             raise SweepInterrupted(path, len(store.outcomes), len(plan.rows)) from None

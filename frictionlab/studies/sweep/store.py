@@ -3,7 +3,9 @@
     /              attrs: format = "frictionlab-sweep", format_version = 1, frictionlab_version,
                           created, versions, scenario (the base scenario, resolved YAML),
                           scenario_sha256, grid (JSON: axes with path, scale, spec, values;
-                          zip; seeds), rows_planned, rows_done, points, command
+                          zip; seeds), rows_planned, rows_done, points, command, kernel (how
+                          the points ran: "scalar", one at a time, or the batched kernel's
+                          lanes per batch and which exp it called: frictionlab.loop.batched)
     /rows          a table (compound dataset), one record per finished run in plan order: row,
                    point, one column per axis (named by its dotted path; numbers, or text
                    labels), seed (−1: noise-free), status, diverged_at, every metric, samples,
@@ -72,6 +74,7 @@ class SweepFile:
         self.dirty: set[int] = set()
         self.fixed: dict[str, str] = {}
         self.stamp = _Captured()
+        self.kernel = ""  # how the last run of the engine ran the points (engine.execute)
         self.extended: int | None = None  # runs kept from a file of a smaller grid (`_extend`)
         self.rerun = 0  # of its runs, those run again (their kept files' names changed)
 
@@ -145,7 +148,6 @@ class SweepFile:
             }
             index[key_of(keys, -1 if r.seed is None else r.seed)] = r
         renumbered: dict[int, dict] = {}
-        self.rerun = 0
         for i, old in enumerate(rows["row"]):
             values = {p: stored(rows[p], i, p) for p in old_axes}
             seed = int(rows["seed"][i])
@@ -241,6 +243,7 @@ class SweepFile:
                 "rows_done": len(self.outcomes),
                 "points": len(plan.combos),
                 "command": self.command,
+                "kernel": self.kernel,
             }
         )
         cols = self._columns()
