@@ -19,6 +19,7 @@ from frictionlab.loop import batched, lanes, libm_exp
 from frictionlab.loop.inlining import bound
 from frictionlab.loop.simulate import Loop, record_matrix
 from frictionlab.model.registry import CONTROLLERS, ESTIMATORS
+from frictionlab.studies.lugre1995 import model_override
 from frictionlab.studies.sweep import run_sweep
 from frictionlab.studies.sweep.grid import parse_grid
 from frictionlab.studies.sweep.plan import build
@@ -303,6 +304,53 @@ def test_each_lane_with_rig_stages_is_its_point_run_alone():
         ]
     )
     assert all(bits(a.x) != bits(b.x) for a, b in zip(runs, bare) if a.status == "ok")
+
+
+# the models whose state or step differ most from LuGre's: two states and a stick function, N
+# elements, a stick logic in the step (each compiles a kernel: the others are alike)
+FRICTION_MODELS = ("elasto-plastic", "gms", "karnopp")
+
+
+@pytest.mark.parametrize("kind", FRICTION_MODELS)
+def test_each_lane_on_another_friction_model_is_its_point_run_alone(kind):
+    """The plant's friction model is the batch's (its state tuple of the model's length: GMS with
+    its elements, Karnopp's stick logic in the integrator's update): each lane's final state,
+    sums and controller states are the scalar loop's on that plant; the paper's LuGre plant is
+    another batch."""
+    paper = scenario("paper-noisy").plant.friction.model_dump()
+    plant = (model_override(kind, paper), "plant.initial.bristle=0")
+    nominal = 'controller.nominal={"sigma0": 5.0, "sigma1": 4.47213595499958}'
+    points = [(30.0, 300.0), (100.0, 1000.0), (5.0, 50.0)]
+    scs = [
+        scenario(
+            "paper-noisy",
+            *plant,
+            nominal,
+            f"estimator.k={k!r}",
+            f"estimator.gamma={g!r}",
+            "simulation.duration=4",
+            "metrics.steady_after=2",
+        )
+        for k, g in points
+    ]
+    assert lanes.batch_key(scs[0]) is not None
+    assert len({lanes.batch_key(sc) for sc in scs}) == 1
+    runs = batched.run_batch(scs)
+    assert runs[0].x.size == scs[0].plant.friction.initial_state(0.0).size + 2
+    for sc, lane in zip(scs, runs):
+        loop = scalar_run(sc)
+        assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
+        assert bits(lane.accumulators) == bits(loop.acc)
+        assert bits(lane.x) == bits(loop.x)
+        assert bits(lane.controller_state) == bits(loop.state[2])
+    lugre = scenario("paper-noisy", "plant.initial.bristle=0", nominal, "simulation.duration=4")
+    assert lanes.batch_key(lugre) != lanes.batch_key(scs[0])
+
+
+def test_a_velocity_drive_runs_alone():
+    drive = scenario("lugre-1995/frictional-lag")
+    assert lanes.unbatched(drive) is not None
+    assert lanes.batch_key(drive) is None
 
 
 def loop_metrics(loop: Loop) -> dict:

@@ -22,14 +22,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictionlab.loop.run import Run
+from frictionlab.model.friction.lugre import LuGre
 from frictionlab.model.fuzzy import evaluate
 from frictionlab.scenario.model import Scenario
 
 
 def alpha(scenario: Scenario, v: np.ndarray) -> np.ndarray:
     """α(v) = σ0/g(v) of the scenario's plant [1/m], g(v) = fc + (fs − fc) exp(−(v/vs)²) as
-    frictionlab.model.lugre.stribeck has it."""
+    frictionlab.model.lugre.stribeck has it: of a LuGre plant, the model the compensator assumes."""
     f = scenario.plant.friction
+    if not isinstance(f, LuGre):
+        raise ValueError(f"α = σ0/g(v) is LuGre's; the plant's friction model is {f.kind_key!r}")
     v = np.atleast_1d(np.asarray(v, dtype=float))
     return f.sigma0 / (f.fc + (f.fs - f.fc) * np.exp(-((v / f.vs) ** 2)))
 
