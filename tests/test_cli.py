@@ -339,7 +339,7 @@ def test_usage_errors_are_one_line_too(tmp_path, args, expected):
         ("estimator.kind=[adaptive]", "estimator.kind: expected a name, one of: adaptive, "),
         (
             "controller.kind={a: 1}",
-            "controller.kind: expected a name, one of: adaptive-lugre, pd (got {'a': 1})",
+            "controller.kind: expected a name, one of: adaptive-lugre, force-drive, pd, spring-pull, velocity-drive (got {'a': 1})",
         ),
         ("estimator.kind=yes", "estimator.kind: unknown estimator 'yes'"),  # YAML 1.2: not `true`
         ("estimator={kind: high-gain, epsilon: 1.0e-200}", "estimator.epsilon: must be >= 1e-09"),

@@ -94,6 +94,19 @@ def test_an_editor_is_told_the_bad_key_of_the_kind_written(section, path, says, 
     assert says in error.message and "any of the given schemas" not in error.message
 
 
+def kind_section(section: dict, kind: str) -> dict:
+    """The `then` of the branch of a kind-discriminated section for `kind`."""
+    for branch in section["allOf"]:
+        named = branch["if"]
+        named = named.get("anyOf", [named])[0]
+        if named["properties"]["kind"]["const"] == kind:
+            return branch["then"]
+    raise KeyError(kind)
+
+
 def test_units_and_bounds_are_in_the_schema():
-    friction = schema.scenario_schema()["$defs"]["Friction"]["properties"]["sigma0"]
-    assert friction["exclusiveMinimum"] == 0 and "[N/m]" in friction["description"]
+    section = schema.scenario_schema()["$defs"]["Plant"]["properties"]["friction"]
+    for kind in ("lugre", "dahl", "elasto-plastic", "gms"):
+        sigma0 = kind_section(section, kind)["properties"]["sigma0"]
+        assert sigma0["exclusiveMinimum"] == 0 and "[N/m]" in sigma0["description"]
+    assert set(section["properties"]["kind"]["enum"]) >= {"lugre", "stribeck", "karnopp"}

@@ -37,7 +37,7 @@ from frictionlab.loop import kernel, libm_exp
 from frictionlab.loop.lanes import Lanes, batch_key, lanes_key
 from frictionlab.loop.metrics import ACCUMULATORS, from_accumulators
 from frictionlab.loop.simulate import Noise, diverged_at, stage_vectors
-from frictionlab.model.plant import parameter_vector
+from frictionlab.model.plant import initial_state, parameter_vector
 from frictionlab.scenario.model import Scenario
 
 LANES = 128  # points per batch (benchmarks/map.py: 128 and 256 are the fastest here)
@@ -56,16 +56,22 @@ from frictionlab.loop.inlining import bound, inlined
 from {reference} import evaluate as _reference
 from {estimator} import init_lane as _estimator_init, update_lane as _estimator_update
 from {controller} import update_lane as _controller_update
-from frictionlab.model.lugre import force as _friction
+from {friction} import rates as _rates, force as _force, update as _update
+from frictionlab.model.plant import derivatives as _derivatives
 from {integrator} import advance as _advance
 {stage_imports}
-# the blocks as this kernel calls them: the exp and the sizes bound, inlined
+# the blocks as this kernel calls them: the exp and the sizes bound, inlined; the plant's
+# right-hand side and the integrator bound to this kernel's friction model
 reference = inlined(_reference)  # shared by the lanes: once per sample, as in the scalar loop
 estimator_init = bound(_estimator_init, {{"math": lane_math, **{estimator_sizes}}})
 estimator_update = bound(_estimator_update, {{"math": lane_math, **{estimator_sizes}}})
 controller_update = bound(_controller_update, {{"math": lane_math, **{controller_sizes}}})
-friction = bound(_friction, {{"math": lane_math}})
-advance = bound(_advance, {{"math": lane_math}})
+friction_rates = bound(_rates, {{"math": lane_math}})
+friction_force = bound(_force, {{"math": lane_math}})
+friction_update = bound(_update, {{"math": lane_math}})
+FRICTION = {{"math": lane_math, "friction_rates": friction_rates, "friction_force": friction_force}}
+derivatives = bound(_derivatives, FRICTION)
+advance = bound(_advance, {{**FRICTION, "derivatives": derivatives, "friction_update": friction_update}})
 {stage_bindings}
 U = np.uint64  # lane indices: unsigned, so that no index is checked for being negative
 SUBSTEPS = {substeps}
@@ -76,14 +82,14 @@ N_CTL_S = {controller_state}
 STAGES = '''
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def measure_estimate(m, first, t, nk, ts, y, v, EP, ES{sensor_args}, ymv, vh):
-    """y_m (the noise, the sensor chain) and v̂ of each live lane."""
+def measure_estimate(m, first, t, nk, ts, x0, x1, EP, ES{sensor_args}, ymv, vh):
+    """y_m (the noise, the sensor chain) and v̂ of each live lane (x0: y, x1: v)."""
     for i in range(U(m)):
-        ym = y[i]{measurement}
+        ym = x0[i]{measurement}
 {sensor}        if first:
             estimator_init(EP, ES, i, ym)
         ymv[i] = ym
-        vh[i] = estimator_update(EP, ES, i, ym, v[i], ts)
+        vh[i] = estimator_update(EP, ES, i, ym, x1[i], ts)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -97,16 +103,16 @@ def control(m, first, t, yd, yd1, yd2, ts, CP, CS{force_args}, ymv, vh, ut, fh, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def score(m, first, steady, yd, plant_p, y, v, z, vh, ut, fh, A):
+def score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, A):
     """The metrics' sums of each live lane (frictionlab.loop.metrics), as the scalar loop adds."""
     for i in range(U(m)):
-        f = friction(plant_p, v[i], z[i])
-        e = yd - y[i]
+        _rates, f = derivatives(plant_p, force[i], {lane_x})
+        e = yd - x0[i]
         A[SUM_E2, i] += e * e
         A[MAX_ABS_E, i] = max(A[MAX_ABS_E, i], abs(e))
         if steady:
             A[SUM_E2_STEADY, i] += e * e
-        A[SUM_DV2, i] += (vh[i] - v[i]) ** 2
+        A[SUM_DV2, i] += (vh[i] - x1[i]) ** 2
         A[SUM_DF2, i] += (fh[i] - f) ** 2
         A[SUM_U2, i] += ut[i] * ut[i]
         if not first:
@@ -115,24 +121,24 @@ def score(m, first, steady, yd, plant_p, y, v, z, vh, ut, fh, A):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def step(m, ts, plant_p, y, v, z, force):
+def step(m, ts, plant_p, {xs}, force):
     """Each live lane's plant over the sample."""
     for i in range(U(m)):
-        y[i], v[i], z[i] = advance(plant_p, y[i], v[i], z[i], force[i], ts, SUBSTEPS)
+        {lane_xs} = advance(plant_p, {lane_x}, force[i], ts, SUBSTEPS)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def check(m, k, limit, y, v, z, ut, CS, A, n_stop, done):
+def check(m, k, limit, {xs}, ut, CS, A, n_stop, done):
     """Flag each live lane that is done after sample k − 1 (diverged, as the scalar loop tests
     it, or at its last sample); how many are."""
     flagged = 0
     for i in range(U(m)):
-        zero = y[i] * 0.0 + v[i] * 0.0 + z[i] * 0.0 + ut[i] * 0.0
+        zero = {zero} + ut[i] * 0.0
         for j in range(N_CTL_S):
             zero += CS[j, i] * 0.0
         sums = (A[SUM_E2, i] * 0.0 + A[SUM_DV2, i] * 0.0 + A[SUM_DF2, i] * 0.0
                 + A[SUM_U2, i] * 0.0 + A[SUM_ABS_DU, i] * 0.0)
-        ok = (zero == 0.0) & (abs(y[i]) <= limit) & (sums == 0.0)
+        ok = (zero == 0.0) & (abs(x0[i]) <= limit) & (sums == 0.0)
         flag = (not ok) | (k == n_stop[i])
         done[i] = flag
         flagged += flag
@@ -140,7 +146,7 @@ def check(m, k, limit, y, v, z, ut, CS, A, n_stop, done):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def retire(m, k, n_steady, limit, y, v, z, ut, EP, ES, CP, CS{stage_args}, A, n_stop, lane, done,
+def retire(m, k, n_steady, limit, {xs}, ut, EP, ES, CP, CS{stage_args}, A, n_stop, lane, done,
            out_x, out_acc, out_es, out_cs, out_status, out_done):
     """Store each flagged lane's results under its point's index (status 1, 2, 3 in the scalar
     loop's order; 0 at its last sample) and move the last live lane into its slot; the number
@@ -150,7 +156,7 @@ def retire(m, k, n_steady, limit, y, v, z, ut, EP, ES, CP, CS{stage_args}, A, n_
         if not done[i]:
             i += 1
             continue
-        zero = y[i] * 0.0 + v[i] * 0.0 + z[i] * 0.0 + ut[i] * 0.0
+        zero = {zero} + ut[i] * 0.0
         for j in range(N_CTL_S):
             zero += CS[j, i] * 0.0
         sums = (A[SUM_E2, i] * 0.0 + A[SUM_DV2, i] * 0.0 + A[SUM_DF2, i] * 0.0
@@ -158,13 +164,12 @@ def retire(m, k, n_steady, limit, y, v, z, ut, EP, ES, CP, CS{stage_args}, A, n_
         status = 0
         if not zero == 0.0:
             status = 1
-        elif abs(y[i]) > limit:
+        elif abs(x0[i]) > limit:
             status = 2
         elif not sums == 0.0:
             status = 3
         p = lane[i]
-        out_x[p, 0], out_x[p, 1], out_x[p, 2] = y[i], v[i], z[i]
-        for r in range(A.shape[0]):
+{store_x}        for r in range(A.shape[0]):
             out_acc[p, r] = A[r, i]
         out_acc[p, N_STEADY] = n_steady
         for r in range(ES.shape[0]):
@@ -174,7 +179,7 @@ def retire(m, k, n_steady, limit, y, v, z, ut, EP, ES, CP, CS{stage_args}, A, n_
         out_status[p], out_done[p] = status, k
         m -= 1
         if i != m:  # the last live lane into slot i, which is examined next
-            y[i], v[i], z[i], ut[i] = y[m], v[m], z[m], ut[m]
+            {lane_xs}, ut[i] = {last_x}, ut[m]
             n_stop[i], lane[i], done[i] = n_stop[m], lane[m], done[m]
             for X in (EP, ES, CP, CS, {stage_list}A):
                 for r in range(X.shape[0]):
@@ -184,7 +189,7 @@ def retire(m, k, n_steady, limit, y, v, z, ut, EP, ES, CP, CS{stage_args}, A, n_
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def run(k_start, k_stop, m, n_steady, ts, limit, steady_after, plant_p, ref_p, noise,
-        y, v, z, EP, ES, CP, CS{stage_args}, A, n_stop, lane, ymv, vh, ut, fh, force, done,
+        {xs}, EP, ES, CP, CS{stage_args}, A, n_stop, lane, ymv, vh, ut, fh, force, done,
         out_x, out_acc, out_es, out_cs, out_status, out_done):
     """Samples k_start … k_stop − 1 of the m live lanes (noise[k − k_start] the noise of sample
     k); returns (live lanes, samples done, n_steady). The lanes' state lives in the arrays, so
@@ -198,13 +203,13 @@ def run(k_start, k_stop, m, n_steady, ts, limit, steady_after, plant_p, ref_p, n
         steady = t >= steady_after
         if steady:
             n_steady += 1.0
-        measure_estimate(m, first, t, nk, ts, y, v, EP, ES{sensor_call}, ymv, vh)
+        measure_estimate(m, first, t, nk, ts, x0, x1, EP, ES{sensor_call}, ymv, vh)
         control(m, first, t, {yd_controller}, yd1, yd2, ts, CP, CS{force_call}, ymv, vh, ut, fh, force)
-        score(m, first, steady, yd, plant_p, y, v, z, vh, ut, fh, A)
-        step(m, ts, plant_p, y, v, z, force)
+        score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, A)
+        step(m, ts, plant_p, {xs}, force)
         k += 1
-        if check(m, k, limit, y, v, z, ut, CS, A, n_stop, done):
-            m = retire(m, k, n_steady, limit, y, v, z, ut, EP, ES, CP, CS{stage_call}, A, n_stop,
+        if check(m, k, limit, {xs}, ut, CS, A, n_stop, done):
+            m = retire(m, k, n_steady, limit, {xs}, ut, EP, ES, CP, CS{stage_call}, A, n_stop,
                        lane, done, out_x, out_acc, out_es, out_cs, out_status, out_done)
     return m, k, n_steady
 '''
@@ -268,6 +273,7 @@ def module_source(key: Lanes, digest: str, exp: str = EXP) -> str:
         estimator=blocks.estimator,
         controller=blocks.controller,
         integrator=blocks.integrator,
+        friction=blocks.friction,
         stage_imports="\n".join(stage_imports),
         estimator_sizes=dict(sizes["estimator"]),
         controller_sizes=dict(sizes["controller"]),
@@ -275,7 +281,14 @@ def module_source(key: Lanes, digest: str, exp: str = EXP) -> str:
         controller_state=key.controller_state,
         accumulators="\n".join(accumulators),
     )
+    n = blocks.size
     body = STAGES.format(
+        xs=", ".join(f"x{j}" for j in range(n)),
+        lane_x="(" + "".join(f"x{j}[i], " for j in range(n)) + ")",
+        lane_xs=", ".join(f"x{j}[i]" for j in range(n)),
+        last_x=", ".join(f"x{j}[m]" for j in range(n)),
+        zero=" + ".join(f"x{j}[i] * 0.0" for j in range(n)),
+        store_x="".join(f"        out_x[p, {j}] = x{j}[i]\n" for j in range(n)),
         sensor_args=args["sensor"],
         sensor_call=args["sensor"],
         sensor=code["sensor"],
@@ -306,6 +319,8 @@ def lanes_module(key: Lanes) -> ModuleType:
             words.append(family[0] + "".join(kernel._tail(m)[:4] for m in stages))
     if blocks.noise_on != "measurement":
         words.append("nref")
+    if blocks.size != 3:
+        words.append(f"x{blocks.size}")
     words += [f"{name}{value}" for _, sizes in key.sizes for name, value in sizes]
     words += [f"s{key.substeps}", EXP]
     return kernel.load_generated(f"lanes_{'_'.join(words)}_{digest}", module_source(key, digest))
@@ -355,8 +370,7 @@ def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
     ts, limit, steady_after = sim.sample_time, sim.divergence_limit, first.metrics.steady_after
     plant_p = parameter_vector(first.plant)
     ref_p = np.asarray(first.reference.parameters(first), dtype=np.float64)
-    init = first.plant.initial
-    y, v, z = (np.full(count, x0) for x0 in (init.position, init.velocity, init.bristle))
+    xs = [np.full(count, x0) for x0 in initial_state(first.plant)]
     est, ctl = [sc.estimator for sc in scenarios], [sc.controller for sc in scenarios]
     EP = _columns(e.parameters(sc) for e, sc in zip(est, scenarios))
     ES = _columns(e.initial_state(sc) for e, sc in zip(est, scenarios))
@@ -371,13 +385,13 @@ def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
     lane = np.arange(count, dtype=np.int64)
     temporaries = [np.zeros(count) for _ in range(5)]  # y_m, v̂, u, F̂, the force
     done = np.zeros(count, dtype=np.bool_)
-    out_x = np.zeros((count, 3))
+    out_x = np.zeros((count, len(xs)))
     out_acc = np.zeros((count, len(ACCUMULATORS)))
     out_es, out_cs = np.zeros((count, ES.shape[0])), np.zeros((count, CS.shape[0]))
     out_status, out_done = np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     noise = Noise(first)
     head = (ts, limit, steady_after, plant_p, ref_p)
-    arrays = (y, v, z, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, done)
+    arrays = (*xs, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, done)
     outputs = (out_x, out_acc, out_es, out_cs, out_status, out_done)
     # load (or compile) the compiled code first, so that the time measured is the loop's
     module.run(0, 0, count, 0.0, *head, noise.zeros, *arrays, *outputs)

@@ -2,13 +2,14 @@
 
 The points of a batch run in lock-step through one generated kernel, so they share its blocks and
 every value the kernel holds once for all lanes: the sample time, the divergence limit,
-steady_after, the plant, its initial state, the reference and the noise sequence (one seed, one
-std). They may differ in their estimator's, controller's and chain stages' parameters and initial
-states (each lane has its own) and in their durations (a lane stops at its last sample). Their
-blocks with array state — estimators, controllers, the stages of the chains — must have lane
-forms (frictionlab.model.component, "Lane forms"); references, integrators and the plant are
-pure functions and run per lane as they are. `batch_key` is equal for the points of one batch,
-and None for a point that runs alone (`unbatched` says why).
+steady_after, the plant (its friction model and parameters), its initial state, the reference and
+the noise sequence (one seed, one std). They may differ in their estimator's, controller's and
+chain stages' parameters and initial states (each lane has its own) and in their durations (a lane
+stops at its last sample). Their blocks with array state — estimators, controllers, the stages of
+the chains — must have lane forms (frictionlab.model.component, "Lane forms"); references,
+integrators, the friction models and the plant are pure functions of a state tuple and run per
+lane as they are. A velocity drive (the contact moved kinematically) runs alone. `batch_key` is
+equal for the points of one batch, and None for a point that runs alone (`unbatched` says why).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from numba.core import config
 
 from frictionlab.loop.kernel import Blocks
 from frictionlab.loop.simulate import kernel_key
-from frictionlab.model.plant import parameter_vector
+from frictionlab.model.plant import initial_state, parameter_vector
 from frictionlab.scenario.model import Scenario
 
 # the families whose blocks must have lane forms: those with array state
@@ -58,6 +59,8 @@ def unbatched(scenario: Scenario) -> str | None:
         config, "USING_SVML", False
     ):  # numba would vectorise the library's functions with SVML's
         return "numba uses Intel's SVML here, whose functions round otherwise than the C library's"
+    if scenario.controller.plant_input != "force":  # the lanes' plant is the force balance
+        return f"{scenario.controller.kind_key} drives the contact's velocity"
     blocks = [getattr(scenario, family) for family in LANE_FAMILIES]
     blocks += [stage for chain in scenario.chains().values() for stage in chain]
     for block in blocks:
@@ -89,7 +92,7 @@ def batch_key(scenario: Scenario) -> tuple | None:
     None when the scenario cannot run in a batch (`unbatched`)."""
     if unbatched(scenario) is not None:
         return None
-    sim, noise, init = scenario.simulation, scenario.noise, scenario.plant.initial
+    sim, noise = scenario.simulation, scenario.noise
     std = noise.std_at(sim.sample_time)
     return (
         lanes_key(scenario),
@@ -98,6 +101,6 @@ def batch_key(scenario: Scenario) -> tuple | None:
         scenario.metrics.steady_after,
         parameter_vector(scenario.plant).tobytes(),
         np.asarray(scenario.reference.parameters(scenario), dtype=np.float64).tobytes(),
-        (init.position, init.velocity, init.bristle),
+        initial_state(scenario.plant).tobytes(),
         (std, noise.seed if std else None),
     )

@@ -106,9 +106,22 @@ class AdaptiveLuGre(Controller):
             )
         return self
 
+    def check(self, scenario) -> str | None:
+        missing = self.nominal.missing(scenario.plant)
+        if missing:
+            kind = scenario.plant.friction.kind_key
+            return (
+                f"controller.nominal.{missing[0]}: the plant's friction model {kind!r} has no "
+                f"LuGre {', '.join(missing)} for the compensator to assume (docs/model.md §10); "
+                f"give controller.nominal.{missing[0]}"
+            )
+        return None
+
     def gains(self, scenario) -> tuple[float, float]:
-        """(Kp [N/m], Kd [N s/m]) in use: kp and kd, or those of the bandwidth."""
-        return pd_gains(self, self.nominal.resolve(scenario.plant)[0])
+        """(Kp [N/m], Kd [N s/m]) in use: kp and kd, or those of the bandwidth (on the nominal
+        mass, which every plant model has)."""
+        mass = scenario.plant.mass if self.nominal.mass is None else self.nominal.mass
+        return pd_gains(self, mass)
 
     def parameters(self, scenario) -> np.ndarray:
         m, s0, s1, s2 = self.nominal.resolve(scenario.plant)
