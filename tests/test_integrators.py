@@ -49,3 +49,17 @@ def test_substeps_are_equal_steps(key):
     for _ in range(4):
         x = advance(P, x, U, 0.01, 1)
     assert advance(P, X0, U, 0.04, 4) == x
+
+
+@pytest.mark.parametrize("key", sorted(INTEGRATORS))
+def test_advance_from_the_loops_rates_is_advance(key):
+    """The loop hands the step the rates it computed for F_k (advance_from): the same steps, bit
+    for bit, for one and several substeps, and other rates give another step (they are used)."""
+    from frictionlab.model.plant import derivatives
+
+    module = importlib.import_module(INTEGRATORS.get(key).module_name())
+    rates, _f = derivatives(P, U, X0)
+    for n in (1, 3):
+        assert module.advance_from(P, X0, U, 0.01, n, rates) == module.advance(P, X0, U, 0.01, n)
+    wrong = tuple(2.0 * r for r in rates)
+    assert module.advance_from(P, X0, U, 0.01, 1, wrong) != module.advance(P, X0, U, 0.01, 1)

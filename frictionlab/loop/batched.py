@@ -58,7 +58,7 @@ from {estimator} import init_lane as _estimator_init, update_lane as _estimator_
 from {controller} import update_lane as _controller_update
 from {friction} import rates as _rates, force as _force, update as _update
 from frictionlab.model.plant import derivatives as _derivatives
-from {integrator} import advance as _advance
+from {integrator} import advance_from as _advance_from
 {stage_imports}
 # the blocks as this kernel calls them: the exp and the sizes bound, inlined; the plant's
 # right-hand side and the integrator bound to this kernel's friction model
@@ -71,7 +71,8 @@ friction_force = bound(_force, {{"math": lane_math}})
 friction_update = bound(_update, {{"math": lane_math}})
 FRICTION = {{"math": lane_math, "friction_rates": friction_rates, "friction_force": friction_force}}
 derivatives = bound(_derivatives, FRICTION)
-advance = bound(_advance, {{**FRICTION, "derivatives": derivatives, "friction_update": friction_update}})
+STEP = {{**FRICTION, "derivatives": derivatives, "friction_update": friction_update}}
+advance_from = bound(_advance_from, STEP)
 {stage_bindings}
 U = np.uint64  # lane indices: unsigned, so that no index is checked for being negative
 SUBSTEPS = {substeps}
@@ -103,10 +104,12 @@ def control(m, first, t, yd, yd1, yd2, ts, CP, CS{force_args}, ymv, vh, ut, fh, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, A):
-    """The metrics' sums of each live lane (frictionlab.loop.metrics), as the scalar loop adds."""
+def score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, {rs}, A):
+    """The metrics' sums of each live lane (frictionlab.loop.metrics), as the scalar loop adds;
+    the plant's rates at its state, which the step starts from."""
     for i in range(U(m)):
-        _rates, f = derivatives(plant_p, force[i], {lane_x})
+        rates, f = derivatives(plant_p, force[i], {lane_x})
+        {lane_rs} = rates
         e = yd - x0[i]
         A[SUM_E2, i] += e * e
         A[MAX_ABS_E, i] = max(A[MAX_ABS_E, i], abs(e))
@@ -121,10 +124,10 @@ def score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, A):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def step(m, ts, plant_p, {xs}, force):
-    """Each live lane's plant over the sample."""
+def step(m, ts, plant_p, {xs}, force, {rs}):
+    """Each live lane's plant over the sample, from the rates `score` left."""
     for i in range(U(m)):
-        {lane_xs} = advance(plant_p, {lane_x}, force[i], ts, SUBSTEPS)
+        {lane_xs} = advance_from(plant_p, {lane_x}, force[i], ts, SUBSTEPS, {lane_r})
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -189,7 +192,7 @@ def retire(m, k, n_steady, limit, {xs}, ut, EP, ES, CP, CS{stage_args}, A, n_sto
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def run(k_start, k_stop, m, n_steady, ts, limit, steady_after, plant_p, ref_p, noise,
-        {xs}, EP, ES, CP, CS{stage_args}, A, n_stop, lane, ymv, vh, ut, fh, force, done,
+        {xs}, EP, ES, CP, CS{stage_args}, A, n_stop, lane, ymv, vh, ut, fh, force, {rs}, done,
         out_x, out_acc, out_es, out_cs, out_status, out_done):
     """Samples k_start … k_stop − 1 of the m live lanes (noise[k − k_start] the noise of sample
     k); returns (live lanes, samples done, n_steady). The lanes' state lives in the arrays, so
@@ -205,8 +208,8 @@ def run(k_start, k_stop, m, n_steady, ts, limit, steady_after, plant_p, ref_p, n
             n_steady += 1.0
         measure_estimate(m, first, t, nk, ts, x0, x1, EP, ES{sensor_call}, ymv, vh)
         control(m, first, t, {yd_controller}, yd1, yd2, ts, CP, CS{force_call}, ymv, vh, ut, fh, force)
-        score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, A)
-        step(m, ts, plant_p, {xs}, force)
+        score(m, first, steady, yd, plant_p, {xs}, vh, ut, fh, force, {rs}, A)
+        step(m, ts, plant_p, {xs}, force, {rs})
         k += 1
         if check(m, k, limit, {xs}, ut, CS, A, n_stop, done):
             m = retire(m, k, n_steady, limit, {xs}, ut, EP, ES, CP, CS{stage_call}, A, n_stop,
@@ -284,6 +287,9 @@ def module_source(key: Lanes, digest: str, exp: str = EXP) -> str:
     n = blocks.size
     body = STAGES.format(
         xs=", ".join(f"x{j}" for j in range(n)),
+        rs=", ".join(f"r{j}" for j in range(n)),
+        lane_rs=", ".join(f"r{j}[i]" for j in range(n)),
+        lane_r="(" + "".join(f"r{j}[i], " for j in range(n)) + ")",
         lane_x="(" + "".join(f"x{j}[i], " for j in range(n)) + ")",
         lane_xs=", ".join(f"x{j}[i]" for j in range(n)),
         last_x=", ".join(f"x{j}[m]" for j in range(n)),
@@ -384,6 +390,7 @@ def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
     n_stop = np.array([sc.simulation.samples for sc in scenarios], dtype=np.int64)
     lane = np.arange(count, dtype=np.int64)
     temporaries = [np.zeros(count) for _ in range(5)]  # y_m, v̂, u, F̂, the force
+    rates = [np.zeros(count) for _ in xs]  # the plant's rates at its state
     done = np.zeros(count, dtype=np.bool_)
     out_x = np.zeros((count, len(xs)))
     out_acc = np.zeros((count, len(ACCUMULATORS)))
@@ -391,7 +398,7 @@ def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
     out_status, out_done = np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
     noise = Noise(first)
     head = (ts, limit, steady_after, plant_p, ref_p)
-    arrays = (*xs, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, done)
+    arrays = (*xs, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, *rates, done)
     outputs = (out_x, out_acc, out_es, out_cs, out_status, out_done)
     # load (or compile) the compiled code first, so that the time measured is the loop's
     module.run(0, 0, count, 0.0, *head, noise.zeros, *arrays, *outputs)

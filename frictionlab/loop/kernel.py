@@ -83,7 +83,7 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
             estimator_init(est_p, est_s, ym)
         vhat = estimator_update(est_p, est_s, ym, v, ts, est_out)
         u = controller_update(ctl_p, ctl_s, t, {yd_controller}, yd1, yd2, ym, vhat, ts, ctl_out)
-{actuator}{disturbance}{drive_in}        _rates, f = derivatives(plant_p, {plant_force}, xs)
+{actuator}{disturbance}{drive_in}        rates, f = derivatives(plant_p, {plant_force}, xs)
 {drive_out}
         if k == keep:
             z = friction_deflection(plant_p, states(xs))
@@ -108,7 +108,7 @@ def simulate(k_start, k_stop, row0, ts, substeps, every, limit, steady_after,
             sum_abs_du += abs(u - u_prev)
         u_prev = u
 
-        xs = advance(plant_p, xs, {plant_force}, ts, substeps)
+        xs = {advance}
         y, v = xs[0], xs[1]
         k += 1
         # x·0 is ±0 for a finite x and NaN for ±inf or NaN: one test per sample for all of them
@@ -180,7 +180,7 @@ FAMILIES = {
 # The families whose functions' source is written into the loop's module, so that they call the
 # plant's right-hand side of this kernel's friction model as module globals (numba caches a
 # kernel whose callees are globals, never one that takes them as arguments).
-EMITTED = {"integrator": ("advance",)}
+EMITTED = {"integrator": ("advance", "advance_from")}
 # The plant's right-hand side, emitted as `derivatives` (frictionlab.model.plant): the force
 # balance, or the contact moved by a velocity drive (Controller.plant_input).
 PLANT = {"force": "derivatives", "velocity": "kinematic"}
@@ -236,6 +236,13 @@ def loop_source(blocks: Blocks) -> str:
     if blocks.disturbance:
         force += " + d"
     drive_in, drive_out = DRIVE[blocks.drive]
+    # the rates at x_k are the first step's: computed once, for F_k and the step (a velocity
+    # drive passes the drive's force to the step, not the velocity the rates were taken at)
+    advance = (
+        f"advance_from(plant_p, xs, {force}, ts, substeps, rates)"
+        if blocks.drive == "force"
+        else f"advance(plant_p, xs, {force}, ts, substeps)"
+    )
     return LOOP.format(
         unpack="(" + "".join(f"x[{i}], " for i in range(blocks.size)) + ")",
         pack=", ".join(f"x[{i}]" for i in range(blocks.size)),
@@ -245,6 +252,7 @@ def loop_source(blocks: Blocks) -> str:
         plant_force=force,
         drive_in=drive_in,
         drive_out=drive_out,
+        advance=advance,
         record_core="\n".join(f"{indent}rec[r, {i}] = {s.local}" for i, s in enumerate(core)),
         load_accumulators="\n".join(f"    {a} = acc[{i}]" for i, a in enumerate(ACCUMULATORS)),
         store_accumulators="\n".join(f"    acc[{i}] = {a}" for i, a in enumerate(ACCUMULATORS)),

@@ -23,8 +23,12 @@ and `s` its float64 state vector (mutated in place):
 - integrator: ``advance(p_plant, x, u, h, n) -> x``: n steps of length h / n from the plant state
               x = (y, v, s…), u held. Its source is written into the generated loop module, where
               `derivatives` (frictionlab.model.plant) and `friction_update` are the scenario's
-              friction model's: it may call only those, frictionlab.model.vectors' functions and
-              `range` (checked when it is registered).
+              friction model's: it may call only those, frictionlab.model.vectors' functions,
+              `advance_from` and `range` (checked when it is registered).
+              ``advance_from(p_plant, x, u, h, n, r) -> x``: the same steps from the rates
+              r = derivatives(p_plant, u, x)[0] at x, which the loop has computed for the
+              sample's friction force, so that the first step does not evaluate them again;
+              `advance` is then ``advance_from(p, x, u, h, n, derivatives(p, u, x)[0])``.
 - stage of a chain (sensor, actuator, load): ``init(p, s, x0)`` once, at k = 0, with the chain's
               value x0 where the stage stands; ``apply(p, s, t, x) -> x``: the chain's value after the
               stage at t_k, the state advanced. A chain runs its stages in their `position` order.
@@ -186,11 +190,14 @@ class Controller(Component):
 class Integrator(Component):
     """A fixed-step ODE method for the plant over one held-input sample."""
 
-    functions: ClassVar[dict[str, tuple[str, ...]]] = {"advance": ("p", "x", "u", "h", "n")}
+    functions: ClassVar[dict[str, tuple[str, ...]]] = {
+        "advance": ("p", "x", "u", "h", "n"),
+        "advance_from": ("p", "x", "u", "h", "n", "r"),
+    }
     # the only globals `advance` may call: it is compiled in the loop's module, beside the plant's
     # right-hand side of the scenario's friction model (frictionlab.loop.kernel)
     emitted: ClassVar[frozenset[str]] = frozenset(
-        {"derivatives", "friction_update", "axpy", "add", "scale", "range"}
+        {"derivatives", "friction_update", "advance_from", "axpy", "add", "scale", "range"}
     )
 
     order: ClassVar[int]

@@ -21,10 +21,20 @@ class RK4(Integrator):
 
 @njit(cache=True, inline="always")
 def advance(p, x, u, h, n):
+    r, _f = derivatives(p, u, x)
+    return advance_from(p, x, u, h, n, r)
+
+
+@njit(cache=True, inline="always")
+def advance_from(p, x, u, h, n, r):
+    """`advance` from the rates r = derivatives(p, u, x)[0] at x, which the loop has computed
+    for the sample's friction force: the first step's k1, not evaluated twice (same bits)."""
     dt = h / n
     half = 0.5 * dt
-    for _ in range(n):
-        k1, _f = derivatives(p, u, x)
+    k1 = r
+    for i in range(n):
+        if i > 0:
+            k1, _f = derivatives(p, u, x)
         k2, _f = derivatives(p, u, axpy(x, half, k1))
         k3, _f = derivatives(p, u, axpy(x, half, k2))
         k4, _f = derivatives(p, u, axpy(x, dt, k3))
