@@ -11,7 +11,13 @@ that the machine's load touches them alike. Variants:
 - `floor`: `import numpy, numba, h5py`, what any run of the compiled loop imports;
 - `run`: `frictionlab run SCENARIO --out … -q --force`, the whole command;
 - `run, numba's BLAS probe as it was`: the same command with numba's probe run first, as numba
-  runs it (importing scipy.linalg): what frictionlab.loop.blas_probe saves.
+  runs it (importing scipy.linalg): what frictionlab.loop.blas_probe saves;
+- `run, no bytecode of frictionlab`: the same command with no `__pycache__` in frictionlab's
+  folders and `PYTHONDONTWRITEBYTECODE=1`, so that every module of frictionlab is compiled from
+  its source at each start — what an editable install costs where that variable is set (some
+  container images set it; pip compiles the dependencies' bytecode when it installs them, but an
+  editable install has none of frictionlab's). `run` itself has frictionlab's bytecode (written
+  before the first round); the folders are left as they were found.
 
 The paper's preset diverges at 2.37 s: its loop is ~1 ms, so its run is all start-up. Prints one
 JSON object with the machine and its load average; asserts nothing.
@@ -23,6 +29,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -34,12 +41,33 @@ RUN = "import sys; from frictionlab.entry import main; sys.argv = ['frictionlab'
 AS_IT_WAS = "import numba.np.arraymath; " + RUN  # numba's probe first: scipy.linalg imported
 
 
-def cpu_of(argv: list[str]) -> float:
-    """CPU seconds (user + system) of one child process running `argv`."""
+def cpu_of(argv: list[str], env: dict[str, str] | None = None) -> float:
+    """CPU seconds (user + system) of one child process running `argv` (with `env` added to the
+    environment)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
+    subprocess.run(
+        argv, check=True, stdout=subprocess.DEVNULL, cwd=ROOT, env={**os.environ, **(env or {})}
+    )
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def bytecode_folders() -> list[Path]:
+    """frictionlab's `__pycache__` folders."""
+    return sorted((ROOT / "frictionlab").rglob("__pycache__"))
+
+
+def drop_bytecode() -> None:
+    """Remove frictionlab's bytecode: its next start compiles every module from its source."""
+    for folder in bytecode_folders():
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def write_bytecode() -> None:
+    """Compile frictionlab's modules to bytecode (what Python does on import unless told not to)."""
+    import compileall
+
+    compileall.compile_dir(str(ROOT / "frictionlab"), quiet=1)
 
 
 def main() -> None:
@@ -59,12 +87,26 @@ def main() -> None:
             "run": [py, "-c", RUN, *command],
             "run, numba's BLAS probe as it was": [py, "-c", AS_IT_WAS, *command],
         }
+        no_bytecode = "run, no bytecode of frictionlab"
+        variants[no_bytecode] = variants["run"]
+        had_bytecode = bool(bytecode_folders())
         cpu_of(variants["run"])  # the kernel compiled and cached, if it was not
-        load = os.getloadavg()
+        load: tuple[float, ...] = os.getloadavg()
         times: dict[str, list[float]] = {name: [] for name in variants}
-        for _ in range(args.repeat):
-            for name, argv in variants.items():
-                times[name].append(cpu_of(argv))
+        try:
+            for _ in range(args.repeat):
+                for name, argv in variants.items():
+                    if name == no_bytecode:
+                        drop_bytecode()
+                        times[name].append(cpu_of(argv, {"PYTHONDONTWRITEBYTECODE": "1"}))
+                    else:
+                        write_bytecode()
+                        times[name].append(cpu_of(argv))
+        finally:  # the folders as they were found
+            if had_bytecode:
+                write_bytecode()
+            else:
+                drop_bytecode()
         load = tuple(round((a + b) / 2, 1) for a, b in zip(load, os.getloadavg()))
     median = {name: statistics.median(t) for name, t in times.items()}
     print(
@@ -80,6 +122,7 @@ def main() -> None:
                 "blas_probe_saves": round(
                     median["run, numba's BLAS probe as it was"] - median["run"], 3
                 ),
+                "bytecode_saves": round(median[no_bytecode] - median["run"], 3),
             },
             indent=1,
         )
