@@ -220,19 +220,6 @@ def run(k_start, k_stop, m, n_steady, ts, limit, steady_after, plant_p, ref_p, n
 INDENT = " " * 8
 
 
-def _stage_lines(family: str, count: int, first: int, variable: str, start: str | None) -> str:
-    """The lane loop's lines of a chain: lane i's value through each stage (init at k = 0)."""
-    lines = [] if start is None or not count else [f"{INDENT}{variable} = {start}"]
-    for j in range(count):
-        args = f"SP{first + j}, SS{first + j}, i"
-        lines += [
-            f"{INDENT}if first:",
-            f"{INDENT}    {family}_init_{j}({args}, {variable})",
-            f"{INDENT}{variable} = {family}_{j}({args}, t, {variable})",
-        ]
-    return "".join(line + "\n" for line in lines)
-
-
 def module_source(key: Lanes, digest: str, exp: str = EXP) -> str:
     """The batched kernel's module for `key` (see the module docstring)."""
     blocks = key.blocks
@@ -251,7 +238,7 @@ def module_source(key: Lanes, digest: str, exp: str = EXP) -> str:
                 f"{family}_{j} = bound(_{family}_{j}, {names})",
             ]
         n = counts[family]
-        code[family] = _stage_lines(family, n, first, slot.variable, slot.start)
+        code[family] = kernel.chain_code(family, n, first, slot, "SP{i}, SS{i}, i", "first")
         args[family] = "".join(f", SP{first + j}, SS{first + j}" for j in range(n))
         first += n
     total = first

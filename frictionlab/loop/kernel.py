@@ -205,17 +205,25 @@ DRIVE = {
 }
 
 
-def chain_code(family: str, count: int, first: int, slot: ChainSlot) -> str:
-    """The loop's lines of a chain of `count` stages, the first being stage `first` overall."""
+def chain_code(
+    family: str,
+    count: int,
+    first: int,
+    slot: ChainSlot,
+    args: str = "stage_p[{i}], stage_s[{i}]",
+    at_first: str = "k == 0",
+) -> str:
+    """The loop's lines of a chain of `count` stages, the first being stage `first` overall:
+    `slot`'s variable through each stage, each initialised where `at_first` holds. `args` are a
+    stage's parameters and state, {i} its number overall (the batched kernel's differ)."""
     x = slot.variable
     lines = [] if slot.start is None or not count else [f"{INDENT}{x} = {slot.start}"]
     for j in range(count):
-        i = first + j
-        args = f"stage_p[{i}], stage_s[{i}]"
+        stage = args.format(i=first + j)
         lines += [
-            f"{INDENT}if k == 0:",
-            f"{INDENT}    {family}_init_{j}({args}, {x})",
-            f"{INDENT}{x} = {family}_{j}({args}, t, {x})",
+            f"{INDENT}if {at_first}:",
+            f"{INDENT}    {family}_init_{j}({stage}, {x})",
+            f"{INDENT}{x} = {family}_{j}({stage}, t, {x})",
         ]
     return "".join(line + "\n" for line in lines)
 
