@@ -93,14 +93,15 @@ def main() -> None:
         cpu_of(variants["run"])  # the kernel compiled and cached, if it was not
         load: tuple[float, ...] = os.getloadavg()
         times: dict[str, list[float]] = {name: [] for name in variants}
+        write_bytecode()  # every variant but one runs with it
         try:
             for _ in range(args.repeat):
                 for name, argv in variants.items():
                     if name == no_bytecode:
                         drop_bytecode()
                         times[name].append(cpu_of(argv, {"PYTHONDONTWRITEBYTECODE": "1"}))
-                    else:
                         write_bytecode()
+                    else:
                         times[name].append(cpu_of(argv))
         finally:  # the folders as they were found
             if had_bytecode:
