@@ -8,6 +8,7 @@ import time
 
 import optuna
 import pytest
+import sqlalchemy
 from conftest import CONFIGS, invoke, one_error_line, scenario
 
 from frictionlab.base.errors import UserError
@@ -149,6 +150,43 @@ def test_a_study_that_is_not_a_database_is_refused(tmp_path):
     bad.write_text("not sqlite")
     result = invoke("tune", CONFIGS / "paper.yaml", "-p", KG[0], "--study", bad)
     assert "not an SQLite database" in one_error_line(result)
+
+
+def racing_storage(monkeypatch, error):
+    """optuna's RDBStorage as it fails when another process (a reader of the study, outside
+    FILE.lock) creates a new database's tables at the same moment: the other one's tables are
+    made, then this one's insert fails with `error`. The calls made are listed."""
+    real, calls = optuna.storages.RDBStorage, []
+
+    def racing(url, **kw):
+        calls.append(url)
+        if len(calls) == 1:
+            real(url)  # the other process's: the tables and their version row are there
+            raise error
+        return real(url, **kw)
+
+    monkeypatch.setattr(optuna.storages, "RDBStorage", racing)
+    return calls
+
+
+def test_a_study_whose_tables_another_process_was_creating_is_opened_again(tmp_path, monkeypatch):
+    unique = Exception("UNIQUE constraint failed: alembic_version.version_num")
+    calls = racing_storage(monkeypatch, sqlalchemy.exc.IntegrityError("INSERT", {}, unique))
+    rdb = store.storage(tmp_path / "s.db")
+    assert len(calls) == 2
+    monkeypatch.undo()  # optuna's own type checks again
+    study = optuna.create_study(study_name=store.STUDY_NAME, storage=rdb)
+    study.enqueue_trial({"x": 1.0})
+    assert len(study.get_trials()) == 1  # a working study
+
+
+def test_a_study_that_fails_otherwise_is_not_opened_again(tmp_path, monkeypatch):
+    calls = racing_storage(
+        monkeypatch, sqlalchemy.exc.OperationalError("PRAGMA", {}, OSError("disk I/O error"))
+    )
+    with pytest.raises(UserError, match="cannot open it as a study"):
+        store.storage(tmp_path / "s.db")
+    assert len(calls) == 1
 
 
 # ---------------------------------------------------------------- the tuner

@@ -21,9 +21,12 @@ from frictionlab.studies.tune.objective import Outcome, parse_objective, score
 
 pytestmark = pytest.mark.slow  # every test here starts processes
 
-# runs of ~0.2-0.5 s each (1500 s of the paper's loop), 3 seeds a trial
+# runs of ~0.35 s each (1500 s of the paper's loop), 3 seeds a trial. The ranges are inside the
+# band that tracks or diverges late (checked at their corners over 5 seeds), so that every trial
+# lasts ~1 s: a trial whose runs diverge within milliseconds would leave the tests that stop a
+# tuning mid-trial no moment to find it in, and one that did happened to be the only long trial.
 ARGS = [
-    "simulation.duration=1500", "-p", "estimator.k=10:300:log", "-p", "estimator.gamma=1000:1e5:log",
+    "simulation.duration=1500", "-p", "estimator.k=60:150:log", "-p", "estimator.gamma=3000:6000:log",
     "--seeds", "3", "--workers", "1", "--confirm-top", "1", "--confirm-seeds", "2",
 ]  # fmt: skip
 EVENTS = ("study ", "resuming ", "trial ", "confirming ", "waiting ", "note: ")
@@ -46,10 +49,14 @@ def load(study):
     return optuna.load_study(study_name=store.STUDY_NAME, storage=store.storage(study))
 
 
-def wait_for(study, ready, timeout: float = 180.0):
-    """Poll the study until `ready(trials)` holds (the first run compiles the kernel)."""
+def wait_for(study, ready, proc: subprocess.Popen, timeout: float = 180.0):
+    """Poll the study until `ready(trials)` holds (the first run compiles the kernel), while
+    `proc`, the tuning under test, runs."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
+        if proc.poll() is not None:  # it ended before the moment was seen: say how, at once
+            _, err = proc.communicate()
+            raise AssertionError(f"the tuning ended ({proc.returncode}) first: {err[-2000:]}")
         if study.exists():
             try:
                 trials = load(study).get_trials(deepcopy=False)
@@ -94,7 +101,7 @@ def test_a_killed_tuning_resumes_with_no_trial_lost_or_run_twice(tmp_path):
     study = tmp_path / "s.db"
     proc = start(study, 4)
     try:
-        killed = wait_for(study, mid_trial)
+        killed = wait_for(study, mid_trial, proc)
         proc.send_signal(signal.SIGKILL)
         proc.wait(30)
     finally:
@@ -124,7 +131,7 @@ def test_a_ctrl_c_queues_its_trial_again_and_says_how_to_resume(tmp_path):
     study = tmp_path / "s.db"
     proc = start(study, 3)
     try:
-        interrupted = wait_for(study, mid_trial)
+        interrupted = wait_for(study, mid_trial, proc)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:

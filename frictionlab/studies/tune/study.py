@@ -57,6 +57,7 @@ CONFIRMED = "frictionlab.confirmed"
 HEARTBEAT = 5  # [s] between heartbeats of a running trial (optuna takes whole seconds)
 GRACE = 30  # [s] without a heartbeat before a trial of another machine is taken for dead
 SQLITE_TIMEOUT = 60  # [s] a writer waits this long for another's lock before giving up
+CREATION_ATTEMPTS = 3  # opening a database whose tables another connection was creating
 
 log = logging.getLogger(__name__)
 
@@ -122,13 +123,19 @@ def storage(study: str | Path, heartbeat: int = HEARTBEAT, grace: int = GRACE):
         _check_file(Path(study))
         kwargs = {"connect_args": {"timeout": SQLITE_TIMEOUT}}
     try:
-        rdb = optuna.storages.RDBStorage(
-            storage_url(study),
-            engine_kwargs=kwargs,
-            heartbeat_interval=heartbeat,
-            grace_period=grace,
-            heartbeat_stale_trial_callback=requeue,
-        )
+        for attempt in range(CREATION_ATTEMPTS):
+            try:
+                rdb = optuna.storages.RDBStorage(
+                    storage_url(study),
+                    engine_kwargs=kwargs,
+                    heartbeat_interval=heartbeat,
+                    grace_period=grace,
+                    heartbeat_stale_trial_callback=requeue,
+                )
+                break
+            except sqlalchemy.exc.SQLAlchemyError as err:
+                if attempt + 1 == CREATION_ATTEMPTS or not _created_meanwhile(err):
+                    raise
     except Exception as err:  # sqlalchemy's errors: a bad URL, a missing driver, a bad file
         first = str(err).splitlines()[0] if str(err) else err.__class__.__name__
         raise UserError(f"--study {study}: cannot open it as a study ({first})") from None
@@ -136,6 +143,14 @@ def storage(study: str | Path, heartbeat: int = HEARTBEAT, grace: int = GRACE):
         sqlalchemy.event.listen(rdb.engine, "connect", _write_ahead)
         rdb.engine.dispose()  # the connections made so far did not have it
     return rdb
+
+
+def _created_meanwhile(err: Exception) -> bool:
+    """Whether opening a new database failed because another connection created its tables at
+    the same moment (another process opening it outside FILE.lock, such as a reader of the
+    study): the tables are there now, and opening it again finds them."""
+    text = str(err)
+    return isinstance(err, sqlalchemy.exc.IntegrityError) or "already exists" in text
 
 
 def _write_ahead(connection, record) -> None:
