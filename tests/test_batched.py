@@ -243,6 +243,54 @@ def test_each_lane_is_its_point_run_alone():
     assert {0, 1, 2} <= statuses or {0, 2} <= statuses  # lanes that end and lanes that diverge
 
 
+def test_lanes_packed_into_fewer_slabs_are_their_points_run_alone(monkeypatch):
+    """Ten map points in slabs of 3 lanes, packed every 500 samples: as lanes stop (diverged, or
+    at the end of a shorter run), the live ones move into fewer slabs. Each lane is still its
+    point run alone, bit for bit; the packing did happen (fewer slabs ran than at the start)."""
+    monkeypatch.setattr(batched, "CALL_SAMPLES", 500)
+    packed = []
+    repack = batched._repack
+    monkeypatch.setattr(
+        batched, "_repack", lambda slabs, width: packed.append(len(slabs)) or repack(slabs, width)
+    )
+    points = map_points(10, seed=5)
+    scs = [
+        scenario(
+            "paper-noisy",
+            f"estimator.k={k!r}",
+            f"estimator.gamma={g!r}",
+            f"simulation.duration={(2, 3, 6)[i % 3]}",
+            "metrics.steady_after=1.2",
+        )
+        for i, (k, g) in enumerate(points)
+    ]
+    runs = batched.run_batch(scs, lanes=3)
+    for sc, lane in zip(scs, runs):
+        loop = scalar_run(sc)
+        assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
+        assert bits(lane.accumulators) == bits(loop.acc)
+        assert bits(lane.x) == bits(loop.x)
+        assert bits(lane.controller_state) == bits(loop.state[2])
+        assert bits(list(lane.metrics.values())) == bits(list(loop_metrics(loop).values()))
+    assert packed[0] == 4 and min(packed) < 4
+
+
+def test_packing_keeps_the_slabs_when_it_would_free_none():
+    """Slabs of 4 lanes with 3, 2 and 4 live lanes need three slabs still: kept as they are; with
+    1, 2 and 1 live, one slab holds them, in slab order."""
+
+    def slab(first, width=4):
+        return (np.arange(first, first + width, dtype=float), np.ones((2, width)) * first)
+
+    kept = [(slab(0), 3), (slab(4), 2), (slab(8), 4)]
+    assert batched._repack(kept, 4) is kept
+    ((arrays, m),) = batched._repack([(slab(0), 1), (slab(4), 2), (slab(8), 1)], 4)
+    assert m == 4
+    assert arrays[0].tolist() == [0.0, 4.0, 5.0, 8.0]
+    assert arrays[1].tolist() == [[0.0, 4.0, 4.0, 8.0]] * 2
+    assert arrays[1].flags.c_contiguous
+
+
 RIG = [
     "sensor.bias.value=0.002",
     "sensor.quantization.resolution=1e-4",
@@ -369,8 +417,9 @@ def test_a_sweeps_rows_are_those_of_its_points_run_one_by_one(tmp_path):
     c = run_sweep(sc, grids, seeds=2, out=tmp_path / "fives.h5", workers=1, lanes=5)
     with h5py.File(a.path) as fa, h5py.File(b.path) as fb, h5py.File(c.path) as fc:
         rows_a, rows_b, rows_c = fa["rows"][()], fb["rows"][()], fc["rows"][()]
-        assert fa.attrs["kernel"].startswith(f"{batched.LANES} lanes per batch; exp: ")
-        assert fc.attrs["kernel"].startswith("5 lanes per batch; exp: ")
+        slabs = "lanes in lock-step, up to 8 slabs per batch; exp: "
+        assert fa.attrs["kernel"].startswith(f"{batched.LANES} {slabs}")
+        assert fc.attrs["kernel"].startswith(f"5 {slabs}")
         assert fb.attrs["kernel"] == "scalar"
     assert len(rows_a) == 32 and (rows_a["status"] == b"diverged").sum() > 0
     for name in rows_a.dtype.names:

@@ -134,3 +134,38 @@ def test_a_block_with_np_dot_without_scipy_linalg_is_one_line(tmp_path):
     assert len(lines) == 1, lines
     assert "estimator dot-true" in lines[0] and "np.dot" in lines[0]
     assert "scipy 0.16+ is required for linear algebra" in lines[0]
+
+
+FEATURES = """
+import json
+{before}
+import frictionlab.model
+from numba.core.registry import cpu_target
+import llvmlite.binding as llvm
+host = llvm.get_host_cpu_features().flatten().split(",")
+compiled = cpu_target.target_context.codegen().magic_tuple()[2].split(",")
+print(json.dumps({{"avx2": "+avx2" in host, "extra": sorted(set(compiled) - set(host))}}))
+"""
+
+
+def features(tmp: Path, before: str = "") -> dict:
+    out = python(FEATURES.format(before=before), tmp)
+    assert out.returncode == 0, out.stderr
+    assert "not a recognized feature" not in out.stderr  # LLVM knows the flag by that name
+    return json.loads(out.stdout)
+
+
+def test_kernels_compile_with_gathers_unless_the_target_was_chosen_before(tmp_path, monkeypatch):
+    """frictionlab.model, imported before any @njit of the process, has numba compile for the
+    host's CPU features plus LLVM's fast-gather (on a CPU with AVX2; frictionlab.base.cpu_target)
+    and for exactly the host's otherwise: where the user set NUMBA_CPU_FEATURES, and where numba
+    set up its target before frictionlab was imported (an @njit of the user's first)."""
+    monkeypatch.delenv("NUMBA_CPU_FEATURES", raising=False)
+    monkeypatch.delenv("NUMBA_CPU_NAME", raising=False)
+    found = features(tmp_path)
+    assert found["extra"] == (["+fast-gather"] if found["avx2"] else [])
+    assert features(tmp_path, "from numba import njit\nnjit(lambda x: x)")["extra"] == []
+    import llvmlite.binding as llvm
+
+    monkeypatch.setenv("NUMBA_CPU_FEATURES", llvm.get_host_cpu_features().flatten())
+    assert features(tmp_path)["extra"] == []

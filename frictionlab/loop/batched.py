@@ -21,6 +21,12 @@ step; the checks — with the per-lane values between them in arrays: one fused 
 too many values at once for the CPU's registers, and a loop per block is twice as fast. A lane
 that is done (diverged, or at its last sample) is flagged by the checks; between samples its final
 state, sums, status and sample count are stored, and the last live lane moves into its slot.
+
+`run_batch` runs a batch of any size as slabs of up to LANES lanes, each slab through the kernel
+for CALL_SAMPLES samples in turn; all slabs are then at the same sample, and their live lanes are
+packed into as few slabs as hold them. A lane's bits do not depend on its slab or its slot (the
+lanes share only what is the same for all of them), so the packing changes no result, and the
+slabs stay full while two in three points of a (k, γ) map stop early.
 """
 
 from __future__ import annotations
@@ -40,8 +46,9 @@ from frictionlab.loop.simulate import Noise, diverged_at, stage_vectors
 from frictionlab.model.plant import initial_state, parameter_vector
 from frictionlab.scenario.model import Scenario
 
-LANES = 128  # points per batch (benchmarks/map.py: 128 and 256 are the fastest here)
-CALL_SAMPLES = 1 << 16  # samples per kernel call: the noise drawn per call, Ctrl-C between calls
+LANES = 128  # points in lock-step, a slab (benchmarks/map.py: 128 and 256 are the fastest here)
+SLABS = 8  # slabs of a sweep's batch: room to pack the lanes that live on into fewer slabs
+CALL_SAMPLES = 1 << 12  # samples per kernel call: the noise drawn, slabs packed, Ctrl-C between calls
 EXP = "port" if libm_exp.FAITHFUL else "libm"  # the lanes' exp on this machine (libm_exp)
 
 # ---------------------------------------------------------------------------- the generated module
@@ -348,9 +355,31 @@ def _columns(vectors) -> np.ndarray:
     return np.ascontiguousarray(np.stack([np.asarray(v, dtype=np.float64) for v in vectors], 1))
 
 
-def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
-    """Run the scenarios, which must share a `batch_key`, as the lanes of one batch; their runs,
-    in order, as `simulate` would give their status and metrics."""
+def _slab(arrays, start: int, stop: int) -> tuple[np.ndarray, ...]:
+    """Lanes start … stop − 1 of the per-lane arrays (the lanes along their last axis), each a
+    contiguous copy."""
+    return tuple(np.ascontiguousarray(a[..., start:stop]) for a in arrays)
+
+
+def _repack(slabs: list, width: int) -> list:
+    """The live lanes of `slabs` ((arrays, live lanes) each, all at the same sample) in as few
+    slabs of `width` lanes as hold them, if that is fewer slabs; else `slabs` as they are."""
+    total = sum(m for _, m in slabs)
+    if -(-total // width) >= len(slabs):
+        return slabs
+    joined = [
+        np.concatenate([slab[j][..., :m] for slab, m in slabs], axis=-1)
+        for j in range(len(slabs[0][0]))
+    ]
+    return [(_slab(joined, a, a + width), min(width, total - a)) for a in range(0, total, width)]
+
+
+def run_batch(scenarios: list[Scenario], lanes: int = LANES) -> list[LaneRun]:
+    """Run the scenarios, which must share a `batch_key`, as lanes of the batched kernel, `lanes`
+    at a time in lock-step (a slab); their runs, in order, as `simulate` would give their status
+    and metrics. Every CALL_SAMPLES samples, the live lanes of all slabs (at the same sample) are
+    packed into as few slabs as hold them, so that lanes that stopped early leave no slab
+    half-empty for the rest of the run."""
     if not scenarios:
         return []
     first = scenarios[0]
@@ -388,15 +417,23 @@ def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
     arrays = (*xs, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, *rates, done)
     outputs = (out_x, out_acc, out_es, out_cs, out_status, out_done)
     # load (or compile) the compiled code first, so that the time measured is the loop's
-    module.run(0, 0, count, 0.0, *head, noise.zeros, *arrays, *outputs)
+    module.run(0, 0, 0, 0.0, *head, noise.zeros, *_slab(arrays, 0, 2), *outputs)
     start = time.perf_counter()
-    m, k, n_steady, last = count, 0, 0.0, int(n_stop.max())
-    while m > 0 and k < last:
+    width = max(1, lanes)
+    slabs = [(_slab(arrays, a, a + width), min(width, count - a)) for a in range(0, count, width)]
+    k, n_steady, last = 0, 0.0, int(n_stop.max())
+    while slabs and k < last:
         end = min(k + CALL_SAMPLES, last)
-        m, k, n_steady = module.run(
-            k, end, m, n_steady, *head, noise.draw(end - k), *arrays, *outputs
-        )
-        interrupt.check()
+        chunk = noise.draw(end - k)  # one seed: the same noise for every slab
+        ran, after = [], n_steady
+        for slab, m in slabs:
+            m, _, steady = module.run(k, end, m, n_steady, *head, chunk, *slab, *outputs)
+            if m > 0:  # a slab with a live lane has run to `end`, as every other such slab
+                ran.append((slab, m))
+                after = steady
+            interrupt.check()
+        k, n_steady = end, after
+        slabs = _repack(ran, width) if ran else []
     seconds = time.perf_counter() - start
     work = max(1, int(out_done.sum()))
     return [
@@ -416,6 +453,7 @@ def run_batch(scenarios: list[Scenario]) -> list[LaneRun]:
 
 
 def provenance(lanes: int = LANES) -> str:
-    """How the batched kernel ran here, in batches of up to `lanes` points: what a sweep file
-    records of it."""
-    return f"{lanes} lanes per batch; exp: {libm_exp.provenance()}"
+    """How the batched kernel ran here, `lanes` points in lock-step: what a sweep file records
+    of it."""
+    slabs = f"{lanes} lanes in lock-step, up to {SLABS} slabs per batch"
+    return f"{slabs}; exp: {libm_exp.provenance()}"

@@ -9,3 +9,8 @@ calls (contracts in `component`).
 Layer: imports `base` only; imported by `scenario` and every layer above it
 (docs/architecture.md).
 """
+
+from frictionlab.base import cpu_target
+
+# before the first @njit of the process, which fixes the CPU features numba compiles for
+cpu_target.prefer_gathers()

@@ -9,8 +9,9 @@ flight), emits a `point_finished` event per run and calls `on_outcome`.
 
 The rows that may share a batch of the batched kernel (frictionlab.loop.lanes: their signals not
 kept, their blocks with lane forms, the values the lanes share equal) are cut into batches of up
-to `lanes` rows of one batch key, each run by one worker as the lanes of one kernel
-(frictionlab.loop.batched): the same outcomes, bit for bit, for a fraction of the CPU. The
+to SLABS × `lanes` rows of one batch key, each run by one worker through the batched kernel
+(frictionlab.loop.batched), `lanes` rows in lock-step, the lanes that live on packed into fewer
+slabs as others stop: the same outcomes, bit for bit, for a fraction of the CPU. The
 parallelism is the batches' — one per worker process — never threads inside a batch's loop
 (a time loop's samples depend on each other: threads would wait on one another at every
 sample). A kernel whose blocks have no lane form runs its rows one by one, and `notify` hears
@@ -29,7 +30,7 @@ from concurrent.futures.process import BrokenProcessPool
 from frictionlab.base.errors import UserError
 from frictionlab.base.events import emit
 from frictionlab.loop import batched, kernel
-from frictionlab.loop.batched import LANES
+from frictionlab.loop.batched import LANES, SLABS
 from frictionlab.loop.simulate import kernel_key
 from frictionlab.store.files import remove_stale_parts
 from frictionlab.studies.sweep.executors import START_METHOD, Dask, Inline, Pool
@@ -87,14 +88,16 @@ class Batches:
         return max(1, min(size, MAX_BATCH, left // (2 * self.workers)))
 
     def next(self) -> tuple[list[PlannedRow], bool] | None:
-        """The next batch and whether it runs as lanes; None when every row is given out. A
-        key's rows go in batches of `lanes`, split evenly among the workers at its end."""
+        """The next batch and the lanes its kernel runs in lock-step (0: one row at a time); None
+        when every row is given out. A key's rows go in batches of SLABS × `lanes` (the batched
+        kernel packs the live lanes of its slabs together as lanes stop: batched.run_batch),
+        split evenly among the workers at its end."""
         for key, group in self.groups.items():
-            size = min(self.lanes, math.ceil(len(group) / self.workers))
+            size = min(SLABS * self.lanes, math.ceil(len(group) / self.workers))
             batch, self.groups[key] = group[:size], group[size:]
             if not self.groups[key]:
                 del self.groups[key]
-            return batch, len(batch) > 1
+            return batch, self.lanes if len(batch) > 1 else 0
         if self.taken >= len(self.rows):
             return None
         batch = self.rows[self.taken : self.taken + self.size()]

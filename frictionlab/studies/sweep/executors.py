@@ -56,7 +56,7 @@ class Inline:
     def __exit__(self, *exc) -> None:
         pass
 
-    def submit(self, batch: list[Job], lanes: bool = False) -> cf.Future:
+    def submit(self, batch: list[Job], lanes: int = 0) -> cf.Future:
         future: cf.Future = cf.Future()
         future.set_result(run_batch(batch, lanes))
         return future
@@ -90,7 +90,7 @@ class Pool:
         else:  # Ctrl-C or an error: the running points are not waited for
             self.stop()
 
-    def submit(self, batch: list[Job], lanes: bool = False) -> cf.Future:
+    def submit(self, batch: list[Job], lanes: int = 0) -> cf.Future:
         return self.pool.submit(run_batch, batch, lanes)
 
     def wait(self, futures) -> tuple[set, set]:
@@ -126,7 +126,7 @@ class Lasting:
             self.entered = False
             self.inner.__exit__(exc_type, *exc)
 
-    def submit(self, batch: list[Job], lanes: bool = False):
+    def submit(self, batch: list[Job], lanes: int = 0):
         return self.inner.submit(batch, lanes)
 
     def wait(self, futures) -> tuple[set, set]:
@@ -186,7 +186,7 @@ class Dask:
     def __exit__(self, *exc) -> None:
         self.stop()
 
-    def submit(self, batch: list[Job], lanes: bool = False):
+    def submit(self, batch: list[Job], lanes: int = 0):
         future = self.client.submit(run_batch, batch, lanes, pure=False)
         future.add_done_callback(self.ready.put)  # called in the client's thread
         return future

@@ -5,7 +5,7 @@
                           scenario_sha256, grid (JSON: axes with path, scale, spec, values;
                           zip; seeds), rows_planned, rows_done, points, command, kernel (how
                           the points ran: "scalar", one at a time, or the batched kernel's
-                          lanes per batch and which exp it called: frictionlab.loop.batched)
+                          lanes in lock-step and which exp it called: frictionlab.loop.batched)
     /rows          a table (compound dataset), one record per finished run in plan order: row,
                    point, one column per axis (named by its dotted path; numbers, or text
                    labels), seed (−1: noise-free), status, diverged_at, every metric, samples,

@@ -74,10 +74,11 @@ def parent_alive() -> bool:
     return _parent is None or os.getppid() == _parent
 
 
-def run_batch(jobs: list[Job], lanes: bool = False) -> list[dict]:
+def run_batch(jobs: list[Job], lanes: int = 0) -> list[dict]:
     """Simulate each job's scenario (saving its results file when it has a path); return one
-    outcome per job: row, status, diverged_at, samples, wall_time, metrics. With `lanes`, the
-    jobs that share a batch key run as the lanes of one batch (see the module docstring)."""
+    outcome per job: row, status, diverged_at, samples, wall_time, metrics. With `lanes` (> 0),
+    the jobs that share a batch key run as lanes of the batched kernel, `lanes` in lock-step
+    (see the module docstring)."""
     if not parent_alive():
         os._exit(1)
     scenarios = [validate(data, f"row {row}") for row, data, _, _ in jobs]
@@ -91,7 +92,7 @@ def run_batch(jobs: list[Job], lanes: bool = False) -> list[dict]:
     for members in groups.values():
         if len(members) > 1:
             warm_lanes(scenarios[members[0]])
-            lanes_run = batched.run_batch([scenarios[i] for i in members])
+            lanes_run = batched.run_batch([scenarios[i] for i in members], lanes)
             for i, lane in zip(members, lanes_run):
                 outcomes[i] = _outcome(jobs[i][0], lane)
     for i, ((row, _, path, force), sc) in enumerate(zip(jobs, scenarios)):
