@@ -48,7 +48,7 @@ from frictionlab.scenario.model import Scenario
 
 LANES = 128  # points in lock-step, a slab (benchmarks/map.py: 128 and 256 are the fastest here)
 SLABS = 8  # slabs of a sweep's batch: room to pack the lanes that live on into fewer slabs
-CALL_SAMPLES = 1 << 12  # samples per kernel call: the noise drawn, slabs packed, Ctrl-C between calls
+CALL_SAMPLES = 1 << 12  # samples per kernel call: noise drawn, slabs packed, Ctrl-C between
 EXP = "port" if libm_exp.FAITHFUL else "libm"  # the lanes' exp on this machine (libm_exp)
 
 # ---------------------------------------------------------------------------- the generated module
