@@ -11,7 +11,8 @@ does there: on an AMD EPYC (Zen 3), 128 lanes of the paper's loop ran 9 % faster
 `prefer_gathers()` tells numba to compile for the host's features plus "fast-gather", by setting
 `numba.core.config.CPU_FEATURES` before numba sets up its CPU target, which it does at the first
 `@njit` of the process and reads the setting for then, once. frictionlab.model calls it when it is
-imported: every compiled function of frictionlab is in a module that imports it first. A gather
+imported (and frictionlab.loop.libm_exp, the one module with compiled functions that does not
+import frictionlab.model): every compiled function of frictionlab is defined after it. A gather
 loads the values the scalar loads would: no result changes, which the batched tests hold to the
 bit. It changes nothing where the user chose the target (NUMBA_CPU_NAME or
 NUMBA_CPU_FEATURES), where the CPU has no AVX2 (no gathers to enable), or once numba's target is

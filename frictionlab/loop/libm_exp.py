@@ -51,6 +51,10 @@ from numba import njit
 from numba import types as nbtypes
 from numba.extending import intrinsic
 
+from frictionlab.base import cpu_target
+
+cpu_target.prefer_gathers()  # before this module's @njit: its self-test may be the first
+
 N = 128  # table entries: exp(x) = 2^(k/N) exp(r)
 INV_LN2N = float.fromhex("0x1.71547652b82fep+7")  # N / ln 2
 NEG_LN2HI_N = float.fromhex("-0x1.62e42fefa0000p-8")  # −ln 2 / N, its high bits
