@@ -19,11 +19,17 @@ NUMBA_CPU_FEATURES), where the CPU has no AVX2 (no gathers to enable), or once n
 set up (a notebook that compiled something before frictionlab did): the kernels then run as fast
 as LLVM's own choice makes them. The features are part of numba's cache key, so kernels cached
 without the setting compile once more with it.
+
+Two of the names this reads are numba's internals (`numba.core.codegen.get_host_cpu_features`,
+and the attribute `_toplevel_target_context` in which numba's CPU target keeps its context once
+set up); where numba moves them, this does nothing or comes too late, which costs speed, never
+a result. tests/test_startup.py checks after a numba upgrade that the kernels get the feature.
 """
 
 from __future__ import annotations
 
-from numba.core import config
+import importlib
+from typing import Any
 
 GATHERS = "+fast-gather"  # LLVM's X86 tuning flag: emit gathers for AVX2 loops
 
@@ -31,14 +37,18 @@ GATHERS = "+fast-gather"  # LLVM's X86 tuning flag: emit gathers for AVX2 loops
 def prefer_gathers() -> bool:
     """Compile this process's kernels with gathers allowed (see the module docstring); True if the
     setting was made now."""
-    from numba.core.codegen import get_host_cpu_features
-    from numba.core.registry import cpu_target
-
-    if config.CPU_FEATURES is not None or config.CPU_NAME is not None:
+    config: Any = importlib.import_module("numba.core.config")
+    codegen: Any = importlib.import_module("numba.core.codegen")
+    registry: Any = importlib.import_module("numba.core.registry")
+    host = getattr(codegen, "get_host_cpu_features", None)
+    target = getattr(registry, "cpu_target", None)
+    if host is None or target is None:  # another numba's layout: its target left as it chooses
         return False
-    if "_toplevel_target_context" in vars(cpu_target):  # set up already: too late to choose
+    if getattr(config, "CPU_FEATURES", None) is not None or getattr(config, "CPU_NAME", None):
         return False
-    features = get_host_cpu_features()
+    if "_toplevel_target_context" in vars(target):  # set up already: too late to choose
+        return False
+    features = host()
     if "+avx2" not in features.split(","):
         return False
     config.CPU_FEATURES = f"{features},{GATHERS}"

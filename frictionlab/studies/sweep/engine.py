@@ -87,7 +87,7 @@ class Batches:
         left = len(self.rows) - self.taken
         return max(1, min(size, MAX_BATCH, left // (2 * self.workers)))
 
-    def next(self) -> tuple[list[PlannedRow], bool] | None:
+    def next(self) -> tuple[list[PlannedRow], int] | None:
         """The next batch and the lanes its kernel runs in lock-step (0: one row at a time); None
         when every row is given out. A key's rows go in batches of SLABS × `lanes` (the batched
         kernel packs the live lanes of its slabs together as lanes stop: batched.run_batch),
@@ -102,7 +102,7 @@ class Batches:
             return None
         batch = self.rows[self.taken : self.taken + self.size()]
         self.taken += len(batch)
-        return batch, False
+        return batch, 0
 
 
 def cpus() -> int:
