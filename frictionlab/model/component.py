@@ -57,6 +57,7 @@ parameters the lanes of a batch share, and are called per lane as they are (comp
 
 from __future__ import annotations
 
+import functools
 import typing
 from typing import TYPE_CHECKING, ClassVar
 
@@ -83,12 +84,20 @@ class Section(BaseModel):
     @classmethod
     def _no_booleans_for_numbers(cls, data):
         if isinstance(data, dict):
-            for name, field in cls.model_fields.items():
+            for name in number_fields(cls):
                 value = data.get(name)
                 items = value if isinstance(value, list) else [value]
-                if takes_numbers(field.annotation) and any(isinstance(x, bool) for x in items):
+                if any(isinstance(x, bool) for x in items):
                     raise ValueError(f"{name}: expected a number (got {value!r})")
         return data
+
+
+@functools.cache
+def number_fields(section: type[BaseModel]) -> tuple[str, ...]:
+    """The fields of a section class that take numbers (`takes_numbers`), in their order: found
+    once per class, as the class does not change (a sweep validates its scenario's sections tens
+    of thousands of times)."""
+    return tuple(n for n, f in section.model_fields.items() if takes_numbers(f.annotation))
 
 
 def takes_numbers(annotation) -> bool:
