@@ -15,7 +15,7 @@ from frictionlab.base.formatting import jsonable, mean_std, sample_time
 from frictionlab.cli import options, text
 from frictionlab.cli.app import command_app, err, user_errors
 from frictionlab.cli.progress import Bar, wanted
-from frictionlab.loop.batched import LANES
+from frictionlab.loop.batched import LANES, SLABS
 from frictionlab.loop.metrics import UNITS
 from frictionlab.store.scenarios import load_scenario
 from frictionlab.studies.conditioning import conditioning
@@ -126,8 +126,9 @@ def sweep(
         typer.Option(
             "--lanes",
             metavar="N",
-            help=f"Points per batch of the batched kernel (default {LANES}; 0: one at a time). "
-            "The same results, for less CPU.",
+            help=f"Points the batched kernel runs in lock-step (default {LANES}; 0: one at a "
+            f"time); a worker's batch is up to {SLABS} times as many. The same results, for less "
+            "CPU.",
         ),
     ] = LANES,
     as_json: options.Json = False,
