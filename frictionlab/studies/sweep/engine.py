@@ -44,6 +44,9 @@ BATCH_SAMPLES = 1_000_000  # samples of loop per batch (≈ 0.25 s): IPC and the
 MAX_BATCH = 64
 AHEAD = 2  # batches in flight per worker
 WRITE_SHARE = 0.02  # the most of the work that rewriting the sweep file may cost
+# lane-samples per batch of the batched kernel at most (≈ 20 s of CPU at ~100 ns each): what a
+# kill loses per batch in flight, and how often the sweep file and the progress hear of outcomes
+LANE_BATCH_SAMPLES = 200_000_000
 WORKERS_PER_CPU = 4  # the bound of --workers (local processes)
 
 OnOutcome = Callable[[PlannedRow, dict], None]
@@ -65,6 +68,10 @@ class Batches:
             1, min(MAX_BATCH, BATCH_SAMPLES // max(1, sim.samples * sim.steps_per_sample))
         )
         self.workers, self.taken, self.lanes = max(1, workers), 0, lanes
+        # the rows of a batch of lanes: SLABS slabs, fewer where that is more work than
+        # LANE_BATCH_SAMPLES, never less than one slab
+        per_row = max(1, sim.samples * sim.steps_per_sample)
+        self.lane_rows = max(lanes, min(SLABS * lanes, LANE_BATCH_SAMPLES // per_row))
         self.write_seconds, self.run_seconds = 0.0, 0.0
         # the rows of each batch key, in plan order, for batches of the batched kernel; the rest
         self.groups: dict[Hashable, list[PlannedRow]] = {}
@@ -89,11 +96,11 @@ class Batches:
 
     def next(self) -> tuple[list[PlannedRow], int] | None:
         """The next batch and the lanes its kernel runs in lock-step (0: one row at a time); None
-        when every row is given out. A key's rows go in batches of SLABS × `lanes` (the batched
-        kernel packs the live lanes of its slabs together as lanes stop: batched.run_batch),
-        split evenly among the workers at its end."""
+        when every row is given out. A key's rows go in batches of up to SLABS × `lanes` (the
+        batched kernel packs the live lanes of its slabs together as lanes stop:
+        batched.run_batch) and LANE_BATCH_SAMPLES, split evenly among the workers at its end."""
         for key, group in self.groups.items():
-            size = min(SLABS * self.lanes, math.ceil(len(group) / self.workers))
+            size = min(self.lane_rows, math.ceil(len(group) / self.workers))
             batch, self.groups[key] = group[:size], group[size:]
             if not self.groups[key]:
                 del self.groups[key]
