@@ -207,6 +207,19 @@ def scalar_run(sc) -> Loop:
     return loop
 
 
+def assert_run_alone(sc, lane) -> int:
+    """Assert that a batch's `lane` is the scalar loop's run of `sc`, bit for bit: its samples,
+    status, sums, final plant, estimator and controller state, and metrics; the scalar status."""
+    loop = scalar_run(sc)
+    assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
+    assert bits(lane.accumulators) == bits(loop.acc)
+    assert bits(lane.x) == bits(loop.x)
+    assert bits(lane.estimator_state) == bits(loop.state[1])
+    assert bits(lane.controller_state) == bits(loop.state[2])
+    assert bits(list(lane.metrics.values())) == bits(list(loop_metrics(loop).values()))
+    return loop.status
+
+
 def map_points(n: int, seed: int) -> list[tuple[float, float]]:
     """n points of the paper's (k, γ) map, log-uniform: most diverge, some do not."""
     rng = np.random.default_rng(seed)
@@ -214,32 +227,29 @@ def map_points(n: int, seed: int) -> list[tuple[float, float]]:
     return [(float(a), float(b)) for a, b in zip(k, gamma)] + [(100.0, 1000.0), (1.0, 0.5)]
 
 
-def test_each_lane_is_its_point_run_alone():
-    """A batch of map points (diverging ones among them: status 1 and 2), of three durations,
-    steady_after inside the run: each lane's final plant, estimator and controller state, its
-    sums, status, samples, metrics and divergence time are those of the scalar loop."""
-    points = map_points(10, seed=5)
-    scs = [
+def map_scenarios(durations: tuple, steady_after: float) -> list:
+    """The noisy example at map_points(10, seed=5), the i-th point lasting durations[i % 3]."""
+    return [
         scenario(
             "paper-noisy",
             f"estimator.k={k!r}",
             f"estimator.gamma={g!r}",
-            f"simulation.duration={(6, 9, 12)[i % 3]}",
-            "metrics.steady_after=4",
+            f"simulation.duration={durations[i % len(durations)]}",
+            f"metrics.steady_after={steady_after}",
         )
-        for i, (k, g) in enumerate(points)
+        for i, (k, g) in enumerate(map_points(10, seed=5))
     ]
+
+
+def test_each_lane_is_its_point_run_alone():
+    """A batch of map points (diverging ones among them: status 1 and 2), of three durations,
+    steady_after inside the run: each lane's final plant, estimator and controller state, its
+    sums, status, samples, metrics and divergence time are those of the scalar loop."""
+    scs = map_scenarios((6, 9, 12), steady_after=4)
     runs = batched.run_batch(scs)
     statuses = set()
     for sc, lane in zip(scs, runs):
-        loop = scalar_run(sc)
-        statuses.add(loop.status)
-        assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
-        assert bits(lane.accumulators) == bits(loop.acc)
-        assert bits(lane.x) == bits(loop.x)
-        assert bits(lane.estimator_state) == bits(loop.state[1])
-        assert bits(lane.controller_state) == bits(loop.state[2])
-        assert bits(list(lane.metrics.values())) == bits(list(loop_metrics(loop).values()))
+        statuses.add(assert_run_alone(sc, lane))
     assert {0, 1, 2} <= statuses or {0, 2} <= statuses  # lanes that end and lanes that diverge
 
 
@@ -253,25 +263,10 @@ def test_lanes_packed_into_fewer_slabs_are_their_points_run_alone(monkeypatch):
     monkeypatch.setattr(
         batched, "_repack", lambda slabs, width: packed.append(len(slabs)) or repack(slabs, width)
     )
-    points = map_points(10, seed=5)
-    scs = [
-        scenario(
-            "paper-noisy",
-            f"estimator.k={k!r}",
-            f"estimator.gamma={g!r}",
-            f"simulation.duration={(2, 3, 6)[i % 3]}",
-            "metrics.steady_after=1.2",
-        )
-        for i, (k, g) in enumerate(points)
-    ]
+    scs = map_scenarios((2, 3, 6), steady_after=1.2)
     runs = batched.run_batch(scs, lanes=3)
     for sc, lane in zip(scs, runs):
-        loop = scalar_run(sc)
-        assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
-        assert bits(lane.accumulators) == bits(loop.acc)
-        assert bits(lane.x) == bits(loop.x)
-        assert bits(lane.controller_state) == bits(loop.state[2])
-        assert bits(list(lane.metrics.values())) == bits(list(loop_metrics(loop).values()))
+        assert_run_alone(sc, lane)
     assert packed[0] == 4 and min(packed) < 4
 
 
@@ -330,14 +325,7 @@ def test_each_lane_with_rig_stages_is_its_point_run_alone():
     runs = batched.run_batch(scs)
     statuses = set()
     for sc, lane in zip(scs, runs):
-        loop = scalar_run(sc)
-        statuses.add(loop.status)
-        assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
-        assert bits(lane.accumulators) == bits(loop.acc)
-        assert bits(lane.x) == bits(loop.x)
-        assert bits(lane.estimator_state) == bits(loop.state[1])
-        assert bits(lane.controller_state) == bits(loop.state[2])
-        assert bits(list(lane.metrics.values())) == bits(list(loop_metrics(loop).values()))
+        statuses.add(assert_run_alone(sc, lane))
     assert 0 in statuses and statuses - {0}  # lanes that end and lanes that diverge
     bare = batched.run_batch(
         [
@@ -386,11 +374,7 @@ def test_each_lane_on_another_friction_model_is_its_point_run_alone(kind):
     runs = batched.run_batch(scs)
     assert runs[0].x.size == scs[0].plant.friction.initial_state(0.0).size + 2
     for sc, lane in zip(scs, runs):
-        loop = scalar_run(sc)
-        assert lane.samples == loop.done and lane.status == ("ok", "diverged")[loop.status > 0]
-        assert bits(lane.accumulators) == bits(loop.acc)
-        assert bits(lane.x) == bits(loop.x)
-        assert bits(lane.controller_state) == bits(loop.state[2])
+        assert_run_alone(sc, lane)
     lugre = scenario("paper-noisy", "plant.initial.bristle=0", nominal, "simulation.duration=4")
     assert lanes.batch_key(lugre) != lanes.batch_key(scs[0])
 
