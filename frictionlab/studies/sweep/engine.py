@@ -64,13 +64,11 @@ class Batches:
 
     def __init__(self, plan: Plan, rows: list[PlannedRow], workers: int, lanes: int = 0):
         sim = plan.base.simulation
-        self.base = max(
-            1, min(MAX_BATCH, BATCH_SAMPLES // max(1, sim.samples * sim.steps_per_sample))
-        )
+        per_row = max(1, sim.samples * sim.steps_per_sample)  # samples of loop per row
+        self.base = max(1, min(MAX_BATCH, BATCH_SAMPLES // per_row))
         self.workers, self.taken, self.lanes = max(1, workers), 0, lanes
         # the rows of a batch of lanes: SLABS slabs, fewer where that is more work than
         # LANE_BATCH_SAMPLES, never less than one slab
-        per_row = max(1, sim.samples * sim.steps_per_sample)
         self.lane_rows = max(lanes, min(SLABS * lanes, LANE_BATCH_SAMPLES // per_row))
         self.write_seconds, self.run_seconds = 0.0, 0.0
         # the rows of each batch key, in plan order, for batches of the batched kernel; the rest
