@@ -12,6 +12,8 @@ that the machine's load touches them alike. Variants:
 - `run`: `frictionlab run SCENARIO --out … -q --force`, the whole command;
 - `run, numba's BLAS probe as it was`: the same command with numba's probe run first, as numba
   runs it (importing scipy.linalg): what frictionlab.loop.blas_probe saves;
+- `run, numba's own cache load`: the same command with the kernel loaded from numba's cache by
+  numba itself, which refreshes its CPU target first: what frictionlab.loop.cache_load saves;
 - `run, no bytecode of frictionlab`: the same command with no `__pycache__` in frictionlab's
   folders and `PYTHONDONTWRITEBYTECODE=1`, so that every module of frictionlab is compiled from
   its source at each start — what an editable install costs where that variable is set (some
@@ -39,6 +41,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RUN = "import sys; from frictionlab.entry import main; sys.argv = ['frictionlab', *sys.argv[1:]]; main()"
 AS_IT_WAS = "import numba.np.arraymath; " + RUN  # numba's probe first: scipy.linalg imported
+# numba's own load of the cached kernel, its CPU target refreshed first
+NUMBA_LOAD = "import frictionlab.loop.cache_load as c; c.load = lambda *_: False; " + RUN
 
 
 def cpu_of(argv: list[str], env: dict[str, str] | None = None) -> float:
@@ -86,6 +90,7 @@ def main() -> None:
             "floor": [py, "-c", "import numpy, numba, h5py"],
             "run": [py, "-c", RUN, *command],
             "run, numba's BLAS probe as it was": [py, "-c", AS_IT_WAS, *command],
+            "run, numba's own cache load": [py, "-c", NUMBA_LOAD, *command],
         }
         no_bytecode = "run, no bytecode of frictionlab"
         variants[no_bytecode] = variants["run"]
@@ -123,6 +128,7 @@ def main() -> None:
                 "blas_probe_saves": round(
                     median["run, numba's BLAS probe as it was"] - median["run"], 3
                 ),
+                "cache_load_saves": round(median["run, numba's own cache load"] - median["run"], 3),
                 "bytecode_saves": round(median[no_bytecode] - median["run"], 3),
             },
             indent=1,

@@ -169,3 +169,84 @@ def test_kernels_compile_with_gathers_unless_the_target_was_chosen_before(tmp_pa
 
     monkeypatch.setenv("NUMBA_CPU_FEATURES", llvm.get_host_cpu_features().flatten())
     assert features(tmp_path)["extra"] == []
+
+
+REFRESH = "numba.np.polynomial.polynomial_functions"  # what only numba's target refresh imports
+
+# a second process: the run's kernel (and, with `lanes`, a batch's and the exp's self-test) loaded
+# from the cache the first one filled; which of numba's refresh modules it imported
+CACHED = """
+import json, sys
+import numpy as np
+{block}
+import frictionlab
+from frictionlab.loop import batched
+from frictionlab.loop.simulate import load_kernel
+refreshed = lambda: {refresh!r} in sys.modules  # imported by numba's refresh, and only there
+sc = frictionlab.load_scenario({scenario!r}, [{overrides}"simulation.duration=1"])
+run = frictionlab.simulate(sc)
+kernel = load_kernel(sc)
+out = {{"refreshed": refreshed(), "scipy.linalg": "scipy.linalg" in sys.modules,
+       "probe": "numba.np.arraymath" in sys.modules, "signatures": len(kernel.signatures),
+       "hits": sum(kernel.stats.cache_hits.values()),
+       "misses": sum(kernel.stats.cache_misses.values()),
+       "status": run.status, "metrics": run.metrics}}
+if {lanes}:
+    lanes = batched.run_batch([sc, sc])
+    out["lanes"] = [lane.metrics == run.metrics for lane in lanes]
+    out["refreshed_after_lanes"] = refreshed()
+from numba import njit  # and a compile after the loads: numba refreshes its target for it
+out["compiled_after"] = float(njit(lambda a: np.sum(np.sort(a)))(np.arange(4.0)))
+print(json.dumps(out))
+"""
+
+
+def cached_run(
+    tmp: Path, block: str = "", overrides: str = "", lanes: bool = False, scenario=FULL_STATE
+) -> list:
+    """CACHED in two processes, one after the other: what each printed."""
+    code = CACHED.format(
+        block=block, scenario=str(scenario), overrides=overrides, lanes=lanes, refresh=REFRESH
+    )
+    runs = []
+    for _ in range(2):
+        out = python(code, tmp)
+        assert out.returncode == 0, out.stderr
+        runs.append(json.loads(out.stdout))
+    return runs
+
+
+def test_a_cached_kernel_is_loaded_without_numbas_refresh(tmp_path):
+    """The second process loads the run's kernel, the batched kernel and the exp's self-test
+    from numba's cache without numba's target refresh (frictionlab.loop.cache_load): none of
+    its modules is imported, the kernel is one cache hit and no compile, and the results are
+    the first process's to the bit (which compiled, and refreshed)."""
+    first, second = cached_run(tmp_path, lanes=True)
+    assert first["refreshed"] and first["misses"] == 1
+    assert second["refreshed"] is False and second["refreshed_after_lanes"] is False
+    assert second["scipy.linalg"] is False and second["probe"] is False
+    assert (second["signatures"], second["hits"], second["misses"]) == (1, 1, 0)
+    assert second["metrics"] == first["metrics"] and second["status"] == "ok"
+    assert first["lanes"] == second["lanes"] == [True, True]
+    assert second["compiled_after"] == 6.0
+
+
+def test_a_cached_kernel_with_np_dot_runs_without_the_refresh(tmp_path):
+    """A block's np.dot calls the BLAS through numba's C helpers, which find scipy's BLAS when
+    the code runs: loaded without the refresh, its kernel still gives v̂ = v to the bit."""
+    (tmp_path / "dot_true.py").write_text(DOT_BLOCK)
+    first, second = cached_run(tmp_path, "import dot_true", '"estimator.kind=dot-true", ')
+    assert second["refreshed"] is False and second["hits"] == 1
+    assert first["metrics"]["rms_velocity_error"] == second["metrics"]["rms_velocity_error"] == 0
+
+
+def test_a_cached_kernel_that_refers_to_numbas_array_functions_loads_no_scipy_linalg(tmp_path):
+    """The breakaway preset's force profile is a table that numba's np.searchsorted reads: its
+    cached code refers to the module that probes for a BLAS, which its load imports; the probe
+    is deferred there too (frictionlab.loop.blas_probe), and the results are the first run's."""
+    scenario = ROOT / "configs" / "lugre-1995" / "breakaway.yaml"
+    first, second = cached_run(tmp_path, scenario=scenario)
+    assert second["refreshed"] is False and second["scipy.linalg"] is False
+    assert second["probe"]  # what this test is about
+    assert (second["hits"], second["misses"]) == (1, 0)
+    assert second["metrics"] == first["metrics"]

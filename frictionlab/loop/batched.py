@@ -39,7 +39,7 @@ from types import ModuleType
 import numpy as np
 
 from frictionlab.base import interrupt
-from frictionlab.loop import kernel, libm_exp
+from frictionlab.loop import cache_load, kernel, libm_exp
 from frictionlab.loop.lanes import Lanes, batch_key, lanes_key
 from frictionlab.loop.metrics import ACCUMULATORS, from_accumulators
 from frictionlab.loop.simulate import Noise, diverged_at, stage_vectors
@@ -417,7 +417,9 @@ def run_batch(scenarios: list[Scenario], lanes: int = LANES) -> list[LaneRun]:
     arrays = (*xs, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, *rates, done)
     outputs = (out_x, out_acc, out_es, out_cs, out_status, out_done)
     # load (or compile) the compiled code first, so that the time measured is the loop's
-    module.run(0, 0, 0, 0.0, *head, noise.zeros, *_slab(arrays, 0, 2), *outputs)
+    warm = (0, 0, 0, 0.0, *head, noise.zeros, *_slab(arrays, 0, 2), *outputs)
+    cache_load.load(module.run, warm)  # from numba's cache without its refresh, if there
+    module.run(*warm)
     start = time.perf_counter()
     width = max(1, lanes)
     slabs = [(_slab(arrays, a, a + width), min(width, count - a)) for a in range(0, count, width)]

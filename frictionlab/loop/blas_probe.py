@@ -1,16 +1,20 @@
 """numba's BLAS probe, deferred: no scipy.linalg in a process whose kernels do no linear algebra.
 
-numba sets up its CPU target at the first compile or cache load of any function, and that set-up
-imports `numba.np.arraymath`, whose module body probes for a BLAS (numba 0.59–0.68:
+numba refreshes its CPU target before it compiles (and before it loads cached code, which
+frictionlab.loop.cache_load mostly spares it), and that refresh imports `numba.np.arraymath`, whose module body probes for a BLAS (numba 0.59–0.68:
 `_HAVE_BLAS = _check_blas()` → `numba.np.linalg.ensure_blas()` → `import scipy.linalg.cython_blas`).
 That import runs all of `scipy.linalg` (its LAPACK wrappers, scipy's array-API layer, numpy.f2py
 and scipy's own OpenBLAS with its thread pool): 0.17–0.24 s of CPU in every process that runs a
 kernel, of the ≈ 1 s a `frictionlab run` costs, for a check no kernel of frictionlab needs — the
 loop does no linear algebra.
 
-`defer()` runs that probe once with `ensure_blas` replaced by a no-op, so that it answers "a BLAS
-is there" (numba's own answer whenever scipy is installed, and scipy is a dependency of
-frictionlab), and puts the real function back at once. The probe's answer is read in one place
+`defer()` has that probe run, whenever numba imports `numba.np.arraymath` in this process (its
+target's refresh before a compile or a cache load; the rebuild of a cached function whose code
+refers to that module), with `ensure_blas` replaced by a no-op, so that it answers "a BLAS is
+there" (numba's own answer whenever scipy is installed, and scipy is a dependency of
+frictionlab), and puts the real function back at once. It does so by a finder on `sys.meta_path`
+that acts on that one module's import, once, and then leaves: the module is found and executed
+as ever, only with the no-op in place during its body. The probe's answer is read in one place
 (`np.dot` of two vectors picks BLAS's ddot over a plain loop); every numba function that does
 use BLAS or LAPACK (`np.dot`, `@`, `np.linalg.*`) calls the real `ensure_blas()` itself when it
 is compiled. So a plugin block that uses `np.dot` compiles and runs as before, scipy.linalg
@@ -26,7 +30,10 @@ a kernel with `np.dot` still gives its answer.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import importlib.abc
+import importlib.machinery
 import importlib.util
 import sys
 from typing import Any
@@ -35,24 +42,54 @@ PROBE = "numba.np.arraymath"  # the module whose import-time body probes for a B
 
 
 def defer() -> bool:
-    """Run numba's BLAS probe now without importing scipy.linalg (see the module docstring);
-    True if it was deferred so, False if it had run already or could not be."""
-    if PROBE in sys.modules:  # numba's CPU target is set up already: nothing to save
+    """Have numba's BLAS probe run without importing scipy.linalg when numba imports its module
+    (see the module docstring); True if it will, False if it ran already or cannot be deferred."""
+    if PROBE in sys.modules:  # numba imported it already: nothing to save
         return False
     if importlib.util.find_spec("scipy") is None:  # numba's probe is cheap then, and says "none"
         return False
-    linalg: Any = importlib.import_module("numba.np.linalg")
-    real = getattr(linalg, "ensure_blas", None)
-    if real is None:  # another numba: leave its probe alone
-        return False
-    linalg.ensure_blas = _assume_blas
-    try:
-        probe: Any = importlib.import_module(PROBE)  # its body runs the probe, with the no-op
-    finally:
-        linalg.ensure_blas = real
-    if getattr(probe, "ensure_blas", None) is _assume_blas:  # its own name for it, too
-        probe.ensure_blas = real
+    if not any(isinstance(finder, _ProbeFinder) for finder in sys.meta_path):
+        sys.meta_path.insert(0, _ProbeFinder())
     return True
+
+
+class _ProbeFinder(importlib.abc.MetaPathFinder):
+    """Finds numba's probing module as the other finders do, with a loader that runs its body
+    with the no-op probe; then leaves `sys.meta_path`."""
+
+    def find_spec(self, name, path, target=None):
+        if name != PROBE:
+            return None
+        with contextlib.suppress(ValueError):
+            sys.meta_path.remove(self)
+        spec = importlib.machinery.PathFinder.find_spec(name, path, target)
+        if spec is not None and isinstance(spec.loader, importlib.abc.Loader):
+            spec.loader = _ProbeLoader(spec.loader)
+        return spec
+
+
+class _ProbeLoader(importlib.abc.Loader):
+    """The module's own loader, its body executed with `ensure_blas` replaced by the no-op."""
+
+    def __init__(self, loader: importlib.abc.Loader):
+        self.loader = loader
+
+    def create_module(self, spec):
+        return self.loader.create_module(spec)
+
+    def exec_module(self, module) -> None:
+        linalg: Any = importlib.import_module("numba.np.linalg")
+        real = getattr(linalg, "ensure_blas", None)
+        if real is None:  # another numba: leave its probe alone
+            self.loader.exec_module(module)
+            return
+        linalg.ensure_blas = _assume_blas
+        try:
+            self.loader.exec_module(module)  # its body runs the probe, with the no-op
+        finally:
+            linalg.ensure_blas = real
+        if getattr(module, "ensure_blas", None) is _assume_blas:  # its own name for it, too
+            module.ensure_blas = real
 
 
 def _assume_blas() -> None:

@@ -367,7 +367,7 @@ def load_generated(name: str, text: str) -> ModuleType:
             f"{err.strerror or err}); set FRICTIONLAB_CACHE_DIR to a folder you can "
             "write"
         ) from None
-    blas_probe.defer()  # before numba sets up its target: no scipy.linalg for the probe
+    blas_probe.defer()  # before numba imports its probing module: no scipy.linalg for it
     inlining.raise_thresholds()  # before the kernel compiles, if it does
     spec = importlib.util.spec_from_file_location(f"frictionlab_kernels.{name}", path)
     if spec is None or spec.loader is None:

@@ -52,6 +52,7 @@ from numba import types as nbtypes
 from numba.extending import intrinsic
 
 from frictionlab.base import cpu_target
+from frictionlab.loop import cache_load
 
 cpu_target.prefer_gathers()  # before this module's @njit: its self-test may be the first
 
@@ -201,8 +202,9 @@ def test_inputs(n: int, seed: int = 0) -> np.ndarray:
 def mismatches(xs: np.ndarray) -> int:
     """How many of `xs` the port and the library's exp give different bits for."""
     port, library = np.empty_like(xs), np.empty_like(xs)
-    _port(xs, port)
-    _library(xs, library)
+    for function, out in ((_port, port), (_library, library)):
+        cache_load.load(function, (xs, out))  # from numba's cache without its refresh, if there
+        function(xs, out)
     return int(np.count_nonzero(port.view(np.uint64) != library.view(np.uint64)))
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from frictionlab.base import interrupt
 from frictionlab.base.errors import UserError
 from frictionlab.base.events import emit, enabled
-from frictionlab.loop import kernel
+from frictionlab.loop import cache_load, kernel
 from frictionlab.loop.metrics import ACCUMULATORS, from_accumulators
 from frictionlab.loop.run import Run
 from frictionlab.model.plant import initial_state, parameter_vector
@@ -178,14 +178,16 @@ class Loop:
     def run(self, stop: int, rec: np.ndarray, row0: int = 0) -> None:
         """Samples done … stop−1 (fewer if the run diverges), their kept rows r into rec[r − row0]."""
         if not self.loaded:  # load the compiled code now, so that `seconds` is the loop's alone
-            warm = time.perf_counter()
+            started = time.perf_counter()
+            warm = (0, 0, row0, *self.head, self.noise.zeros, *self.state, rec, self.acc)
+            cache_load.load(self.kernel, warm)  # from numba's cache without its refresh, if there
             try:
-                self.kernel(0, 0, row0, *self.head, self.noise.zeros, *self.state, rec, self.acc)
+                self.kernel(*warm)
             except ImportError as err:  # a block's np.dot or np.linalg, without scipy.linalg
                 raise UserError(linear_algebra(self.scenario, err)) from None
             self.loaded = True
             if self.first_use:  # and compiling it, or loading it from numba's cache
-                seconds = self.loading + time.perf_counter() - warm
+                seconds = self.loading + time.perf_counter() - started
                 compiled = not self.from_disk
                 emit(
                     log,
