@@ -134,3 +134,90 @@ def test_a_block_package_imports_every_module_in_it(tmp_path, monkeypatch):
         for name in ("blocks_pkg", "blocks_pkg.one", "blocks_pkg.two"):
             sys.modules.pop(name, None)
         del builtins.SEEN_ONE, builtins.SEEN_TWO
+
+
+LAZY_BLOCK = """
+from typing import Literal
+
+from frictionlab.model.component import Estimator
+from blocks_lazy import REGISTRY
+
+
+@REGISTRY.register
+class Block(Estimator):
+    summary = "a test block"
+    kind: Literal[{kind!r}] = {kind!r}
+{hidden}
+"""
+
+# a block whose kind its source does not spell as `kind: Literal["key"]`
+HIDDEN = """
+
+KIND = "hid" + "den"
+
+
+@REGISTRY.register
+class Hidden(Estimator):
+    summary = "a test block"
+    kind: Literal[KIND] = KIND
+"""
+
+
+@pytest.fixture
+def lazy_package(tmp_path, monkeypatch):
+    """A block package `blocks_lazy` added to a registry of its own, modules `one` (kind "one"),
+    `two` (kind "two") and `three` (kind "three", and a kind "hidden" its source does not
+    declare); the registry and the names of the package's modules imported so far."""
+    package = tmp_path / "blocks_lazy"
+    package.mkdir()
+    (package / "__init__.py").write_text(
+        "from frictionlab.model.registry import Registry\n"
+        'REGISTRY = Registry("estimator")\n'
+        "REGISTRY.add_package(__name__, __path__)\n"
+    )
+    for name in ("one", "two", "three"):
+        hidden = HIDDEN if name == "three" else ""
+        (package / f"{name}.py").write_text(LAZY_BLOCK.format(kind=name, hidden=hidden))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr("frictionlab.model.registry.contract_problem", lambda cls: None)
+    import blocks_lazy
+
+    def imported() -> list[str]:
+        return sorted(m.split(".")[1] for m in sys.modules if m.startswith("blocks_lazy."))
+
+    try:
+        yield blocks_lazy.REGISTRY, imported
+    finally:
+        for name in [m for m in sys.modules if m.startswith("blocks_lazy")]:
+            sys.modules.pop(name)
+
+
+def test_a_block_package_imports_the_module_of_the_kind_asked_for(lazy_package):
+    """A kind's module is found from its source and imported alone; the others on need."""
+    registry, imported = lazy_package
+    assert imported() == []
+    assert registry.get("two").kind_key == "two"
+    assert "one" not in imported() and imported() == ["two"]
+    assert "three" in registry and imported() == ["three", "two"]
+
+
+def test_a_kind_its_source_does_not_declare_imports_every_module(lazy_package):
+    """`hidden` is not spelled as a Literal in any source: every module is imported to find
+    it, as before the laziness; an unknown kind lists every registered one."""
+    registry, imported = lazy_package
+    assert registry.get("hidden").kind_key == "hidden"
+    assert imported() == ["one", "three", "two"]
+    with pytest.raises(UserError, match="registered: hidden, one, three, two"):
+        registry.get("four")
+
+
+def test_listing_a_block_package_imports_every_module(lazy_package):
+    registry, imported = lazy_package
+    assert sorted(registry) == ["hidden", "one", "three", "two"]
+    assert imported() == ["one", "three", "two"]
+
+
+def test_an_unknown_kind_imports_every_module_to_say_so(lazy_package):
+    registry, imported = lazy_package
+    assert "four" not in registry
+    assert imported() == ["one", "three", "two"]

@@ -250,3 +250,37 @@ def test_a_cached_kernel_that_refers_to_numbas_array_functions_loads_no_scipy_li
     assert second["probe"]  # what this test is about
     assert (second["hits"], second["misses"]) == (1, 0)
     assert second["metrics"] == first["metrics"]
+
+
+def test_a_scenario_imports_only_the_block_modules_it_names(tmp_path):
+    """Validating the paper's scenario imports the modules of its reference, estimator,
+    controller, friction model and integrator (and the helpers they import), none of the other
+    blocks' (frictionlab.model.registry: `add_package`); `frictionlab list`'s registries, all."""
+    out = python(
+        f"""
+        import json, sys
+        import frictionlab
+        from frictionlab.model.registry import ESTIMATORS
+        frictionlab.load_scenario({str(ROOT / "configs" / "paper.yaml")!r})
+        blocks = lambda: sorted(m for m in sys.modules
+                                if m.startswith("frictionlab.model.") and m.count(".") == 3)
+        named = blocks()
+        sorted(ESTIMATORS)
+        print(json.dumps({{"named": named, "listed": blocks()}}))
+        """,
+        tmp_path,
+    )
+    assert out.returncode == 0, out.stderr
+    found = json.loads(out.stdout)
+    assert found["named"] == [
+        "frictionlab.model.controllers.adaptive_lugre",
+        "frictionlab.model.controllers.nominal",  # a helper adaptive_lugre imports
+        "frictionlab.model.estimators.adaptive",
+        "frictionlab.model.estimators.adaptive_exact",  # a helper adaptive imports
+        "frictionlab.model.friction.lugre",
+        "frictionlab.model.integrators.rk4",
+        "frictionlab.model.references.sine",
+    ]
+    estimators = {m for m in found["listed"] if m.startswith("frictionlab.model.estimators.")}
+    on_disk = {p.stem for p in (ROOT / "frictionlab" / "model" / "estimators").glob("*.py")}
+    assert {m.rsplit(".", 1)[1] for m in estimators} == on_disk - {"__init__"}

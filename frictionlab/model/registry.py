@@ -13,6 +13,13 @@ after the module is imported: a block whose module lacks one, or has one with ot
 not compiled by numba, is not registered, and asking for it is one line naming the block, its
 module and what is missing.
 
+frictionlab's own block packages are imported module by module as their kinds are asked for
+(`Registry.add_package`): a `frictionlab run` of the paper's example imports the five block
+modules its scenario names, not the fifty others, each a pydantic model to build (0.1 s of the
+start-up). A module is found by the kinds its source declares (`kind: Literal["key"]`), read
+from the file, not imported; a kind not found so, and any listing of the registry, imports every
+module of the package first, so that the laziness changes what is known by no kind.
+
 Outside packages add estimators through the entry-point group ``frictionlab.estimators``; each entry
 point names a module (or callable) whose import registers its classes.
 """
@@ -24,9 +31,11 @@ import dis
 import importlib
 import inspect
 import pkgutil
+import re
 import typing
 from collections.abc import Iterable, Iterator
 from importlib import metadata
+from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 import numba
@@ -112,6 +121,27 @@ def import_modules(package: str, path: Iterable[str]) -> None:
         importlib.import_module(f"{package}.{module.name}")
 
 
+# a block's key where its class declares it: kind: Literal["key"] (kind_of)
+DECLARED_KIND = re.compile(r"""\bkind\s*:\s*Literal\[\s*["']([^"']+)["']\s*\]""")
+
+
+def declared_kinds(package: str, path: Iterable[str]) -> dict[str, frozenset[str] | None]:
+    """Each module of the package `package` (its `__path__`) and the kinds its source declares
+    (DECLARED_KIND), read from its file; None where there is no source file to read."""
+    modules: dict[str, frozenset[str] | None] = {}
+    for info in pkgutil.iter_modules(path):
+        folder = getattr(info.module_finder, "path", None)
+        kinds = None
+        if folder is not None and not info.ispkg:
+            try:
+                text = (Path(folder) / f"{info.name}.py").read_text(encoding="utf-8")
+                kinds = frozenset(DECLARED_KIND.findall(text))
+            except (OSError, UnicodeDecodeError):  # bytecode alone, or unreadable: import it
+                kinds = None
+        modules[f"{package}.{info.name}"] = kinds
+    return modules
+
+
 class Registry(Generic[T]):
     """A named mapping from `kind` keys to component classes."""
 
@@ -121,6 +151,8 @@ class Registry(Generic[T]):
         self._entries: dict[str, T] = {}
         self._unchecked: list[str] = []
         self._plugins_loaded = entry_point_group is None
+        # modules of its block packages not imported yet → the kinds their sources declare
+        self._pending: dict[str, frozenset[str] | None] = {}
         self.broken: dict[str, str] = {}  # entry point → why it did not load
         self.invalid: dict[str, str] = {}  # kind → what its module lacks
 
@@ -147,8 +179,34 @@ class Registry(Generic[T]):
         self._unchecked.append(kind)
         return cls
 
-    def _ready(self) -> None:
-        """Load the plugins (once) and check the blocks registered since the last use."""
+    def add_package(self, package: str, path: Iterable[str]) -> None:
+        """The block package `package` (its `__path__`, from its `__init__`) holds blocks of this
+        registry: its modules are imported when they are needed — the one whose source declares
+        a kind when that kind is asked for, all of them when a kind is not found so or the
+        registry is listed (see the module docstring)."""
+        self._pending.update(declared_kinds(package, path))
+
+    def _import_pending(self, kind: str | None) -> None:
+        """Import the package modules not imported yet that declare `kind` (or may: no source),
+        or all of them for None; then, if `kind` is still not registered, all of them."""
+        while self._pending:
+            names = [
+                name
+                for name, kinds in self._pending.items()
+                if kind is None or kinds is None or kind in kinds
+            ]
+            for name in names:
+                del self._pending[name]
+                importlib.import_module(name)
+            if kind is None or kind in self._entries or kind in self.invalid:
+                return
+            kind = None  # not where its source said: every module, as if listed
+
+    def _ready(self, kind: str | None = None) -> None:
+        """Import the package modules that `kind` needs (every one for None), load the plugins
+        (once) and check the blocks registered since the last use."""
+        if self._pending and (kind is None or kind not in self._entries):
+            self._import_pending(kind)
         if not self._plugins_loaded and self.entry_point_group is not None:
             self._plugins_loaded = True
             for ep in metadata.entry_points(group=self.entry_point_group):
@@ -172,7 +230,7 @@ class Registry(Generic[T]):
 
     def get(self, kind: str) -> T:
         """The entry for `kind`; an unknown key lists the known ones and the closest match."""
-        self._ready()
+        self._ready(kind if isinstance(kind, str) else None)
         if not isinstance(kind, str):
             raise UserError(f"expected a name, one of: {', '.join(sorted(self))} (got {kind!r})")
         if kind in self.invalid:
@@ -195,8 +253,10 @@ class Registry(Generic[T]):
         return msg
 
     def __contains__(self, kind: object) -> bool:
-        self._ready()
-        return isinstance(kind, str) and kind in self._entries
+        if not isinstance(kind, str):
+            return False
+        self._ready(kind)
+        return kind in self._entries
 
     def __iter__(self) -> Iterator[str]:
         self._ready()

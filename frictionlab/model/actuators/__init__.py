@@ -9,6 +9,6 @@ follows the saturated command, so its output never leaves ±u_max and it does no
 beyond it.
 """
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import ACTUATORS
 
-import_modules(__name__, __path__)  # each module registers its blocks
+ACTUATORS.add_package(__name__, __path__)  # its modules register their blocks, imported as needed

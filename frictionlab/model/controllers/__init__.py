@@ -1,5 +1,7 @@
 """Sampled control laws (docs/simulation.md step 4): u_k at t_k, then one forward-Euler step of the state."""
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import CONTROLLERS
 
-import_modules(__name__, __path__)  # each module registers its blocks
+CONTROLLERS.add_package(
+    __name__, __path__
+)  # each module registers its blocks, imported when needed

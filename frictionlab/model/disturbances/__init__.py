@@ -6,6 +6,6 @@ zero-order hold receives u). A load that changes within a sample is seen at the 
 Kinds: `step`, `sine`, `csv`; several at once add up.
 """
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import LOADS
 
-import_modules(__name__, __path__)  # each module registers its blocks
+LOADS.add_package(__name__, __path__)  # its modules register their blocks, imported as needed

@@ -9,6 +9,6 @@ dirty-derivative, kalman), high-gain, integrated exactly over the held sample, a
 lists them all and says how to write one.
 """
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import ESTIMATORS
 
-import_modules(__name__, __path__)  # each module registers its blocks
+ESTIMATORS.add_package(__name__, __path__)  # its modules register their blocks, imported as needed

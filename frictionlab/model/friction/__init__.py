@@ -7,6 +7,6 @@ model's states s follow y and v in the plant state x = [y, v, s…]; their numbe
 model's parameters (1 for LuGre, none for a static curve, 2N for N Maxwell-slip elements).
 """
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import FRICTIONS
 
-import_modules(__name__, __path__)  # each module registers its blocks
+FRICTIONS.add_package(__name__, __path__)  # its modules register their blocks, imported as needed

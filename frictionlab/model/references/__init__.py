@@ -1,5 +1,5 @@
 """Reference trajectories y_d(t), each with analytic derivatives (docs/model.md §5: never typed in)."""
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import REFERENCES
 
-import_modules(__name__, __path__)  # each module registers its blocks
+REFERENCES.add_package(__name__, __path__)  # its modules register their blocks, imported as needed

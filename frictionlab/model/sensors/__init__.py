@@ -7,6 +7,6 @@ then `delay` (x of d samples earlier). The order is physical: an offset of the z
 the encoder, and the reading is what reaches the controller late.
 """
 
-from frictionlab.model.registry import import_modules
+from frictionlab.model.registry import SENSORS
 
-import_modules(__name__, __path__)  # each module registers its blocks
+SENSORS.add_package(__name__, __path__)  # its modules register their blocks, imported as needed
