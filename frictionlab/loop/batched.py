@@ -417,9 +417,7 @@ def run_batch(scenarios: list[Scenario], lanes: int = LANES) -> list[LaneRun]:
     arrays = (*xs, EP, ES, CP, CS, *chain, A, n_stop, lane, *temporaries, *rates, done)
     outputs = (out_x, out_acc, out_es, out_cs, out_status, out_done)
     # load (or compile) the compiled code first, so that the time measured is the loop's
-    warm = (0, 0, 0, 0.0, *head, noise.zeros, *_slab(arrays, 0, 2), *outputs)
-    cache_load.load(module.run, warm)  # from numba's cache without its refresh, if there
-    module.run(*warm)
+    cache_load.call(module.run, 0, 0, 0, 0.0, *head, noise.zeros, *_slab(arrays, 0, 2), *outputs)
     start = time.perf_counter()
     width = max(1, lanes)
     slabs = [(_slab(arrays, a, a + width), min(width, count - a)) for a in range(0, count, width)]

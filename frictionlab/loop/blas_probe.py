@@ -1,7 +1,8 @@
 """numba's BLAS probe, deferred: no scipy.linalg in a process whose kernels do no linear algebra.
 
 numba refreshes its CPU target before it compiles (and before it loads cached code, which
-frictionlab.loop.cache_load mostly spares it), and that refresh imports `numba.np.arraymath`, whose module body probes for a BLAS (numba 0.59–0.68:
+frictionlab.loop.cache_load mostly spares it), and that refresh imports `numba.np.arraymath`,
+whose module body probes for a BLAS (numba 0.59–0.68:
 `_HAVE_BLAS = _check_blas()` → `numba.np.linalg.ensure_blas()` → `import scipy.linalg.cython_blas`).
 That import runs all of `scipy.linalg` (its LAPACK wrappers, scipy's array-API layer, numpy.f2py
 and scipy's own OpenBLAS with its thread pool): 0.17–0.24 s of CPU in every process that runs a

@@ -8,7 +8,7 @@ lowerings and types. That is what compiling new code needs, and it is 0.2–0.3 
 import of `numba.np.arraymath` and the registries), a fifth of a `frictionlab run` whose loop
 takes a millisecond; machine code already compiled needs none of it.
 
-`load(dispatcher, args)` does what numba's dispatcher does on a cache hit (`Dispatcher.compile`:
+`load(dispatcher, args)` (and `call(dispatcher, *args)`, which calls it after) does what numba's dispatcher does on a cache hit (`Dispatcher.compile`:
 the index entry for the arguments' types, the library rebuilt, the function registered and added
 as an overload) with, of the refresh, only what compiled code needs when it runs: numba's runtime
 (NRT: its C functions made known to the JIT linker, its atomic operations compiled) and the
@@ -21,7 +21,8 @@ the call runs the loaded code; the next compile of anything in the process refre
 On a miss (nothing cached for these types, this CPU or this version of the source), for an
 object-mode function, under NUMBA_DISABLE_JIT, or where numba's internals are not what this
 expects, it loads nothing and says so: the first call then goes numba's own way, compiling or
-loading with the refresh (numba's BLAS probe deferred in either case: frictionlab.loop.blas_probe). The names of numba's this reads are private (numba 0.59–0.68:
+loading with the refresh (numba's BLAS probe deferred in either case: frictionlab.loop.blas_probe).
+The names of numba's this reads are private (numba 0.59–0.68:
 `Dispatcher._cache` with its `_index_key`, `_cache_file.load` and `_impl.rebuild`, and
 `numba.core.runtime.rtsys`); tests/test_startup.py checks after an upgrade that a run loads its
 kernel this way and imports none of the refresh's modules.
@@ -31,6 +32,12 @@ from __future__ import annotations
 
 import importlib
 from typing import Any
+
+
+def call(dispatcher: Any, *args: Any) -> Any:
+    """`dispatcher(*args)`, its compiled code loaded first by `load` if it is cached."""
+    load(dispatcher, args)
+    return dispatcher(*args)
 
 
 def load(dispatcher: Any, args: tuple) -> bool:

@@ -202,9 +202,8 @@ def test_inputs(n: int, seed: int = 0) -> np.ndarray:
 def mismatches(xs: np.ndarray) -> int:
     """How many of `xs` the port and the library's exp give different bits for."""
     port, library = np.empty_like(xs), np.empty_like(xs)
-    for function, out in ((_port, port), (_library, library)):
-        cache_load.load(function, (xs, out))  # from numba's cache without its refresh, if there
-        function(xs, out)
+    cache_load.call(_port, xs, port)
+    cache_load.call(_library, xs, library)
     return int(np.count_nonzero(port.view(np.uint64) != library.view(np.uint64)))
 
 

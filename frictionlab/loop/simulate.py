@@ -180,9 +180,8 @@ class Loop:
         if not self.loaded:  # load the compiled code now, so that `seconds` is the loop's alone
             started = time.perf_counter()
             warm = (0, 0, row0, *self.head, self.noise.zeros, *self.state, rec, self.acc)
-            cache_load.load(self.kernel, warm)  # from numba's cache without its refresh, if there
             try:
-                self.kernel(*warm)
+                cache_load.call(self.kernel, *warm)
             except ImportError as err:  # a block's np.dot or np.linalg, without scipy.linalg
                 raise UserError(linear_algebra(self.scenario, err)) from None
             self.loaded = True

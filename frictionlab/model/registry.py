@@ -14,9 +14,9 @@ not compiled by numba, is not registered, and asking for it is one line naming t
 module and what is missing.
 
 frictionlab's own block packages are imported module by module as their kinds are asked for
-(`Registry.add_package`): a `frictionlab run` of the paper's example imports the five block
-modules its scenario names, not the fifty others, each a pydantic model to build (0.1 s of the
-start-up). A module is found by the kinds its source declares (`kind: Literal["key"]`), read
+(`Registry.add_package`): a `frictionlab run` of the paper's example imports the modules of the
+five blocks its scenario names and the two helpers they import, 7 of the 46 block modules, each
+a pydantic model or more to build (0.18 s of the start-up on a slow host, docs/scaling.md). A module is found by the kinds its source declares (`kind: Literal["key"]`), read
 from the file, not imported; a kind not found so, and any listing of the registry, imports every
 module of the package first, so that the laziness changes what is known by no kind.
 

@@ -98,9 +98,7 @@ def measured(chain, scenario, times: np.ndarray, x: np.ndarray) -> np.ndarray:
     params = tuple(np.ascontiguousarray(s.parameters(scenario), dtype=np.float64) for s in chain)
     states = tuple(np.array(s.initial_state(scenario), dtype=np.float64) for s in chain)
     times = np.ascontiguousarray(times, dtype=np.float64)
-    measure = measure_module(chain.modules()).measure
-    cache_load.load(measure, (params, states, times, out))  # without numba's refresh, if cached
-    measure(params, states, times, out)
+    cache_load.call(measure_module(chain.modules()).measure, params, states, times, out)
     return out
 
 
@@ -127,8 +125,8 @@ def run_open_loop(
     signals = estimator.internals()
     width = sum(s.width for s in signals)
     vhat, internals = np.empty(ym.size), np.full((ym.size, width), np.nan)
-    run = openloop_module(estimator.module_name()).run
-    args = (
+    cache_load.call(
+        openloop_module(estimator.module_name()).run,
         np.asarray(estimator.parameters(scenario), dtype=np.float64),
         np.array(estimator.initial_state(scenario), dtype=np.float64),
         ym,
@@ -138,8 +136,6 @@ def run_open_loop(
         np.zeros(width),
         internals,
     )
-    cache_load.load(run, args)  # from numba's cache without its refresh, if it is there
-    run(*args)
     named, col = {}, 0
     for s in signals:
         named[s.name] = internals[:, col] if s.width == 1 else internals[:, col : col + s.width]

@@ -2,6 +2,5 @@
 
 from frictionlab.model.registry import CONTROLLERS
 
-CONTROLLERS.add_package(
-    __name__, __path__
-)  # each module registers its blocks, imported when needed
+# its modules register their blocks, imported as needed
+CONTROLLERS.add_package(__name__, __path__)

@@ -2,6 +2,5 @@
 
 from frictionlab.model.registry import INTEGRATORS
 
-INTEGRATORS.add_package(
-    __name__, __path__
-)  # each module registers its blocks, imported when needed
+# its modules register their blocks, imported as needed
+INTEGRATORS.add_package(__name__, __path__)
